@@ -52,7 +52,7 @@ class PolicyWeights:
 
 def _activate(x: np.ndarray, name: str) -> np.ndarray:
     if name == "silu":
-        return x / (1.0 + np.exp(-x))
+        return x * (0.5 + 0.5 * np.tanh(0.5 * x))  # x * sigmoid(x), no overflow in exp
     if name == "tanh":
         return np.tanh(x)
     return np.maximum(x, 0.0)

@@ -40,3 +40,33 @@ def test_corrupt_and_pickled_policy_files_are_refused(tmp_path) -> None:
         load_policy(pickled)
     with pytest.raises(PolicyFileError, match="not found"):
         load_policy(tmp_path / "missing.npz")
+
+
+def test_numpy_policy_matches_the_torch_actor_without_overflow() -> None:
+    """The .npz policy computes SB3's deterministic action, also for huge inputs (SiLU)."""
+    import warnings
+
+    import torch
+
+    from agents.policy_io import PolicyWeights
+
+    torch.manual_seed(0)
+    hidden = [torch.nn.Linear(37, 64), torch.nn.Linear(64, 64), torch.nn.Linear(64, 2)]
+    for m in hidden:
+        torch.nn.init.normal_(m.weight, std=3.0)  # large pre-activations: exp(-x) overflows
+    net = torch.nn.Sequential(hidden[0], torch.nn.SiLU(), hidden[1], torch.nn.SiLU(), hidden[2])
+    w = PolicyWeights(
+        tuple(
+            (m.weight.detach().numpy().T.copy(), m.bias.detach().numpy().copy()) for m in hidden
+        ),
+        (),
+        np.zeros(2, np.float32),
+        "silu",
+    )
+    obs = np.random.default_rng(1).normal(0.0, 30.0, (50, 37)).astype(np.float32)
+    with torch.no_grad():
+        want = np.clip(net(torch.from_numpy(obs)).numpy(), -1.0, 1.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # an overflow RuntimeWarning fails the test
+        got = w.act(obs)
+    np.testing.assert_allclose(got, want, atol=1e-4)
