@@ -41,11 +41,15 @@ def wrap_angle_rad(angle_rad: ArrayLike) -> float | FloatArray:
     return float(w) if w.ndim == 0 else w
 
 
+def _nav_deg(yaw_rad: float) -> float:
+    nav = (90.0 - math.degrees(yaw_rad)) % 360.0
+    return 0.0 if nav >= 360.0 else nav  # % can round up to exactly 360
+
+
 def yaw_to_sumo_angle_deg(yaw_rad: ArrayLike) -> float | FloatArray:
     """Our yaw [rad, CCW from east] -> SUMO angle [deg, CW from north] in [0, 360)."""
     if isinstance(yaw_rad, _SCALAR):
-        nav = (90.0 - math.degrees(float(yaw_rad))) % 360.0
-        return 0.0 if nav >= 360.0 else nav  # % can round up to exactly 360
+        return _nav_deg(float(yaw_rad))
     arr = np.asarray(yaw_rad, dtype=np.float64)
     nav = np.mod(90.0 - np.degrees(arr), 360.0)
     nav = np.where(nav >= 360.0, 0.0, nav)
@@ -97,3 +101,13 @@ def front_bumper_to_centre(
     x = np.asarray(xf, dtype=np.float64) - half * np.cos(yaw_a)
     y = np.asarray(yf, dtype=np.float64) - half * np.sin(yaw_a)
     return x, y
+
+
+def pose_to_sumo(
+    x_m: float, y_m: float, yaw_rad: float, length_m: float
+) -> tuple[float, float, float]:
+    """One centre pose (Python floats, length >= 0 [m]) -> SUMO's front-bumper x, y [m] and
+    angle [deg]: centre_to_front_bumper + yaw_to_sumo_angle_deg without their input checks,
+    for the bridge's per-step loop."""
+    half = 0.5 * length_m
+    return x_m + half * math.cos(yaw_rad), y_m + half * math.sin(yaw_rad), _nav_deg(yaw_rad)

@@ -177,6 +177,9 @@ class SumoSync:
         assert self.bridge is not None
         if not ids:
             return
+        if self.n_worlds == 1:  # one world: its copy is the network itself (offset 0)
+            self.bridge.move_controlled(ids, x, y, yaw)
+            return
         sx, sy = self.to_sumo(world, x, y)
         self.bridge.move_controlled(ids, sx, sy, yaw)
 

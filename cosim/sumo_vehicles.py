@@ -18,6 +18,7 @@ from cosim.errors import SimulationError
 from cosim.sumo_coords import (
     centre_to_front_bumper,
     front_bumper_to_centre,
+    pose_to_sumo,
     sumo_angle_deg_to_yaw,
     yaw_to_sumo_angle_deg,
 )
@@ -37,6 +38,19 @@ OBSTACLE_STOP_S = 1e6  # [s] how long an obstacle's stop lasts (for ever, in pra
 _INVALID = -1e9  # SUMO reports -1073741824 for the position of a vehicle not on a lane
 
 _FEW = 8  # up to this many moved vehicles, convert poses with math instead of numpy
+
+
+def _bad_shapes(n: int, x: ArrayLike, y: ArrayLike, yaw: ArrayLike) -> ValueError:
+    return ValueError(
+        f"move_controlled: x, y, yaw need shape ({n},), got "
+        f"{np.shape(x)}, {np.shape(y)}, {np.shape(yaw)}"
+    )
+
+
+def _non_finite(vid: str) -> ValueError:
+    return ValueError(f"move_controlled: non-finite pose for vehicle {vid!r}")
+
+
 _EMPTY = SumoVehicles(
     (), *(np.zeros(0, dtype=np.float64) for _ in range(6)), type_ids=()
 )  # fmt: skip
@@ -100,39 +114,52 @@ class VehicleCommands:
         applied at the next step(). A vehicle SUMO dropped is re-added (readded_count)."""
         api = self._require_live()
         n = len(ids)
+        if n <= _FEW:
+            self._move_few(api, ids, x, y, yaw)
+            return
         xa, ya, yawa = (np.asarray(v, dtype=np.float64).reshape(-1) for v in (x, y, yaw))
         if not xa.shape == ya.shape == yawa.shape == (n,):
-            raise ValueError(
-                f"move_controlled: x, y, yaw need shape ({n},), got "
-                f"{np.shape(x)}, {np.shape(y)}, {np.shape(yaw)}"
-            )
+            raise _bad_shapes(n, x, y, yaw)
         if not np.isfinite(xa.sum() + ya.sum() + yawa.sum()):  # one check on the fast path
             finite = np.isfinite(xa) & np.isfinite(ya) & np.isfinite(yawa)
-            bad = ids[int(np.argmin(finite))]
-            raise ValueError(f"move_controlled: non-finite pose for vehicle {bad!r}")
-        try:
-            lengths = [self._controlled[v].length_m for v in ids]
-        except KeyError as exc:
-            raise SimulationError(
-                f"vehicle {exc.args[0]!r} is not controlled (add_controlled it first)"
-            ) from None
-        if n <= _FEW:  # Python floats beat numpy's per-call cost for a few vehicles
-            front = []
-            for cx, cy, cyaw, length in zip(
-                xa.tolist(), ya.tolist(), yawa.tolist(), lengths, strict=True
-            ):
-                xf, yf = centre_to_front_bumper(cx, cy, cyaw, length)
-                front.append((xf, yf, yaw_to_sumo_angle_deg(cyaw)))
-        else:
-            xs, ys = centre_to_front_bumper(xa, ya, yawa, np.array(lengths))
-            navs = yaw_to_sumo_angle_deg(yawa).tolist()
-            front = list(zip(xs.tolist(), ys.tolist(), navs, strict=True))
+            raise _non_finite(ids[int(np.argmin(finite))])
+        xs, ys = centre_to_front_bumper(xa, ya, yawa, np.array(self._lengths_of(ids)))
+        navs = yaw_to_sumo_angle_deg(yawa).tolist()
         move = api.vehicle.moveToXY
-        for vid, (xf, yf, nav) in zip(ids, front, strict=True):
+        for vid, xf, yf, nav in zip(ids, xs.tolist(), ys.tolist(), navs, strict=True):
             try:
                 move(vid, "", -1, xf, yf, nav, KEEP_ROUTE_FREE, MATCH_THRESHOLD_M)
             except self._errors as exc:
                 self._readd(str(vid), xf, yf, nav, exc)
+
+    def _move_few(
+        self, api: Any, ids: Sequence[str], x: ArrayLike, y: ArrayLike, yaw: ArrayLike
+    ) -> None:
+        """move_controlled for a few vehicles: Python floats beat numpy's per-call cost."""
+        xl, yl, yawl = (np.asarray(v, dtype=np.float64).reshape(-1).tolist() for v in (x, y, yaw))
+        n = len(ids)
+        if not len(xl) == len(yl) == len(yawl) == n:
+            raise _bad_shapes(n, x, y, yaw)
+        if not math.isfinite(sum(xl) + sum(yl) + sum(yawl)):
+            bad = [i for i in range(n) if not math.isfinite(xl[i] + yl[i] + yawl[i])]
+            raise _non_finite(ids[bad[0]])
+        lengths = self._lengths_of(ids)
+        move = api.vehicle.moveToXY
+        for vid, cx, cy, a, length in zip(ids, xl, yl, yawl, lengths, strict=True):
+            xf, yf, nav = pose_to_sumo(cx, cy, a, length)
+            try:
+                move(vid, "", -1, xf, yf, nav, KEEP_ROUTE_FREE, MATCH_THRESHOLD_M)
+            except self._errors as exc:
+                self._readd(str(vid), xf, yf, nav, exc)
+
+    def _lengths_of(self, ids: Sequence[str]) -> list[float]:
+        """Lengths [m] of controlled vehicles (SimulationError for one not controlled)."""
+        try:
+            return [self._controlled[v].length_m for v in ids]
+        except KeyError as exc:
+            raise SimulationError(
+                f"vehicle {exc.args[0]!r} is not controlled (add_controlled it first)"
+            ) from None
 
     def _readd(self, veh_id: str, xf: float, yf: float, nav: float, why: BaseException) -> None:
         try:

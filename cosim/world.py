@@ -43,7 +43,7 @@ from cosim.world_checks import check_driver_options, check_track_fit
 from cosim.world_geometry import SceneGeometry
 from cosim.world_views import build_views
 
-RACING, WAITING, FINISHED, OUT = 0, 1, 2, 3
+RACING, WAITING, FINISHED, OUT = 0, 1, 2, 3  # ordered: status >= FINISHED means done
 STATUS_NAMES = ("racing", "waiting", "finished", "out")
 LANE_FLAG = {"right": 0, "left": 1}
 
@@ -191,6 +191,11 @@ class WorldBatch:
         self._buf = _StepBuffers(n)
         self._payload = np.zeros((n, self.layout.payload_dim), dtype=np.float32)
         self._lane_flag = self.lane.astype(np.float32)
+        self._limit_steps = round(cfg.episode.time_limit_s / self.dt_s)
+        # a world's episode is over when all its agents are done (all vehicles if no agent)
+        watched = np.zeros(self.V, dtype=bool)
+        watched[self.agent_slots if len(self.agent_slots) else slice(None)] = True
+        self._unwatched = np.tile(~watched, self.B)
         self._started = False
 
     # -- set-up ------------------------------------------------------------------------
@@ -349,7 +354,8 @@ class WorldBatch:
         lane_now = self._buf.lane
         self.track.lane_of_into(self.s, self.d, lane_now)
         off_road = racing & (lane_now < 0)
-        crash = np.where((crash == rewards.CRASH_NONE) & off_road, rewards.CRASH_BORDER, crash)
+        if off_road.any():
+            crash = np.where((crash == rewards.CRASH_NONE) & off_road, rewards.CRASH_BORDER, crash)
         result = self._score(racing, timed, lane_now, crash)
         # 7. V2V and observations
         self._observe()
@@ -373,9 +379,14 @@ class WorldBatch:
                 f"action of agent {self.agent_names[a]!r} in world {w} is not finite: "
                 f"{acts[w, a].tolist()}"
             )
-        return np.clip(acts, -1.0, 1.0)
+        clipped = np.maximum(acts, -1.0)  # a new array: the caller's actions stay as given
+        return np.minimum(clipped, 1.0, out=clipped)
 
     def _push_to_sumo(self, racing: np.ndarray) -> None:
+        if racing.all():  # the usual case: everybody moves
+            st, ids, world = self.state, self._sumo_ids, self.world_of
+            self.sumo.move(ids, world, st[:, dynamics.X], st[:, dynamics.Y], st[:, dynamics.YAW])
+            return
         idx = np.flatnonzero(racing)
         ids = [self._sumo_ids[g] for g in idx]
         st = self.state[idx]
@@ -451,11 +462,9 @@ class WorldBatch:
             self.finish_step[g] = self.steps[self.world_of[g]]
             self.sumo.remove_controlled(int(self.world_of[g]), self.names[self.slot_of[g]])
         self._handle_crashes(crash)
-        done = (self.status == FINISHED) | (self.status == OUT)
-        limit_steps = round(cfg.episode.time_limit_s / self.dt_s)
-        truncated = self.steps >= limit_steps
-        watch = self.agent_slots if len(self.agent_slots) else np.arange(self.V)
-        all_done = done.reshape(self.B, self.V)[:, watch].all(axis=1)
+        done = self.status >= FINISHED  # FINISHED or OUT
+        truncated = self.steps >= self._limit_steps
+        all_done = (done | self._unwatched).reshape(self.B, self.V).all(axis=1)
         over = truncated | all_done
         bv = (self.B, self.V)
         return StepResult(
@@ -518,7 +527,7 @@ class WorldBatch:
         payload = self._payload
         np.multiply(self.rays_m, 1.0 / self.range_m, out=payload[:, :-1], casting="same_kind")
         speed = np.hypot(self.state[:, dynamics.VX], self.state[:, dynamics.VY])
-        np.clip(speed / self.params.top_speed_mps, 0.0, 1.0, out=speed)
+        np.minimum(speed * (1.0 / self.params.top_speed_mps), 1.0, out=speed)  # speed >= 0
         payload[:, -1] = speed
         pose = np.ascontiguousarray(self.state[:, dynamics.X : dynamics.YAW + 1])
         if first or self.v2v.n_links == 0:

@@ -43,10 +43,15 @@ class SceneGeometry:
         self.owner = np.arange(n, dtype=np.int64)
         self._obstacles = [np.zeros((0, 5)) for _ in range(n_worlds)]
         self._sumo = SumoCars.empty()
-        self._veh_corners = np.zeros((n, 4, 2))
-        self._veh_group = np.full(n, _HIDDEN, dtype=np.int64)
-        self._others = (np.zeros((0, 4, 2)), np.zeros(0, np.int64), np.zeros(0, np.int64))
-        self._all: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
+        # all rectangles in one buffer, the controlled vehicles' fixed slots first; the
+        # vehicle arrays are views of its head, so a step rewrites them in place
+        self._all = (
+            np.zeros((n, 4, 2)),
+            np.full(n, _HIDDEN, dtype=np.int64),
+            self.owner,
+            np.full(n, KIND_CONTROLLED, dtype=np.int64),
+        )
+        self._veh_corners, self._veh_group = self._all[0][:n], self._all[1][:n]
         self._hit_static = np.zeros(n, dtype=np.bool_)
         self._hit_rect = np.zeros(n, dtype=np.int64)
 
@@ -80,8 +85,16 @@ class SceneGeometry:
         )
         group = np.concatenate([*groups, cars.world.astype(np.int64), np.zeros(0, np.int64)])
         kind = np.concatenate([np.full(len(obs), KIND_OBSTACLE), np.full(len(cars.ids), KIND_SUMO)])
-        self._others = (corners, group.astype(np.int64), kind.astype(np.int64))
-        self._all = None
+        n, n_o = self.N, len(group)
+        all_corners = np.concatenate([self._veh_corners, corners.reshape(n_o, 4, 2)])
+        all_group = np.concatenate([self._veh_group, group.astype(np.int64)])
+        self._all = (
+            all_corners,
+            all_group,
+            np.concatenate([self.owner, np.full(n_o, -1, np.int64)]),
+            np.concatenate([np.full(n, KIND_CONTROLLED, np.int64), kind.astype(np.int64)]),
+        )
+        self._veh_corners, self._veh_group = all_corners[:n], all_group[:n]
 
     def update_vehicles(self, state: np.ndarray, racing: np.ndarray) -> None:
         """Rectangles of the controlled vehicles from the state array; non-racing hidden."""
@@ -94,22 +107,9 @@ class SceneGeometry:
             self._veh_corners,
         )
         np.copyto(self._veh_group, np.where(racing, self.world_of, _HIDDEN))
-        self._all = None
 
     def _rects(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """All rectangles: corners (M,4,2), group, owner, kind (controlled ones first)."""
-        if self._all is None:
-            oc, og, ok = self._others
-            n_o = len(og)
-            corners = np.concatenate([self._veh_corners, oc]) if n_o else self._veh_corners
-            group = np.concatenate([self._veh_group, og]) if n_o else self._veh_group
-            owner = np.concatenate([self.owner, np.full(n_o, -1, np.int64)]) if n_o else self.owner
-            kind = (
-                np.concatenate([np.full(self.N, KIND_CONTROLLED), ok])
-                if n_o
-                else np.full(self.N, KIND_CONTROLLED)
-            )
-            self._all = (corners, group, owner, kind)
         return self._all
 
     # -- queries -------------------------------------------------------------------------
@@ -158,11 +158,12 @@ class SceneGeometry:
         )
         code = np.where(self._hit_static, CRASH_BORDER, CRASH_NONE)
         hit = self._hit_rect
-        if (hit >= 0).any():
+        if hit.max() >= 0:
             hit_kind = np.where(hit >= 0, kind[np.maximum(hit, 0)], -1)
             code[hit_kind == KIND_OBSTACLE] = CRASH_OBSTACLE
             code[(hit_kind == KIND_CONTROLLED) | (hit_kind == KIND_SUMO)] = CRASH_VEHICLE
-        code[~racing] = CRASH_NONE
+        if not racing.all():
+            code[~racing] = CRASH_NONE
         return code
 
     def spawn_is_free(self, g: int, pose: np.ndarray) -> bool:

@@ -116,3 +116,20 @@ def test_bad_length_rejected() -> None:
         centre_to_front_bumper(0.0, 0.0, 0.0, -1.0)
     with pytest.raises(ValueError, match="length_m"):
         front_bumper_to_centre(0.0, 0.0, 0.0, np.array([4.0, np.nan]))
+
+
+def test_scalar_fast_path_agrees_with_the_checked_conversions() -> None:
+    """pose_to_sumo (the bridge's per-step path) = centre_to_front_bumper + yaw_to_sumo."""
+    from cosim.sumo_coords import pose_to_sumo
+
+    rng = np.random.default_rng(3)
+    for x, y, yaw, length in zip(
+        rng.uniform(-500, 500, 200),
+        rng.uniform(-500, 500, 200),
+        np.concatenate([rng.uniform(-4, 4, 196), [0.0, -1e-17, math.pi, -math.pi]]),
+        rng.uniform(0, 6, 200),
+        strict=True,
+    ):
+        xf, yf, nav = pose_to_sumo(float(x), float(y), float(yaw), float(length))
+        assert (xf, yf) == centre_to_front_bumper(float(x), float(y), float(yaw), float(length))
+        assert nav == yaw_to_sumo_angle_deg(float(yaw)) and 0.0 <= nav < 360.0
