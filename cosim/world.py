@@ -168,6 +168,7 @@ class WorldBatch:
         self.obstacle_boxes: list[np.ndarray] = [np.zeros((0, 5)) for _ in range(self.B)]
         self.obstacle_sd: list[np.ndarray] = [np.zeros((0, 2)) for _ in range(self.B)]
         self._pending_obstacle_readback = np.zeros(self.B, dtype=bool)
+        self._any_pending_readback = False
         self.drivers: dict[int, Driver] = {}
         self.observation = np.zeros((n, self.layout.dim), dtype=np.float32)
         self.rays_m = np.full((n, len(self.ray_angles_rad)), self.range_m)
@@ -253,6 +254,7 @@ class WorldBatch:
         ).reshape(-1, 2)
         self.sumo.set_obstacles(w, boxes)
         self._pending_obstacle_readback[w] = len(boxes) > 0
+        self._any_pending_readback = bool(self._pending_obstacle_readback.any())
         self.geometry.set_obstacles(w, boxes)
         shared = draw_start(cfg.start, self.rng)
         for v, vc in enumerate(cfg.vehicles):
@@ -312,7 +314,7 @@ class WorldBatch:
         acts = self._check_actions(agent_actions) if len(self.agent_slots) else None
         self._retry_waiting()
         racing = self.status == RACING
-        timed = racing | (self.status == WAITING)  # the clock runs for a car waiting to restart
+        timed = self.status <= WAITING  # the clock runs for a car waiting to restart
         # 1. agents' actions
         steer = np.zeros(self.N)
         throttle = np.zeros(self.N)
@@ -343,7 +345,7 @@ class WorldBatch:
         self.sumo.step()
         self.steps += 1
         cars = self.sumo.read_cars()
-        if self._pending_obstacle_readback.any():
+        if self._any_pending_readback:
             self._readback_obstacles()
         self.geometry.set_sumo_cars(cars)
         # 5. projection and rays
@@ -404,6 +406,7 @@ class WorldBatch:
             self.obstacle_sd[w] = np.column_stack([s, d])
             self.geometry.set_obstacles(int(w), boxes)
             self._pending_obstacle_readback[w] = False
+        self._any_pending_readback = False
 
     def _project(self, racing: np.ndarray) -> None:
         """Track-relative (s, d) of every vehicle (non-racing ones have not moved)."""
