@@ -136,3 +136,17 @@ def build_observations(
         POSITION_SCALE_M,
     )
     return out
+
+
+@numba.njit(cache=True)
+def fill_own_payload(
+    rays_m: np.ndarray, speed_x_mps: np.ndarray, speed_y_mps: np.ndarray, range_m: float,
+    top_speed_mps: float, out: np.ndarray,
+) -> None:  # fmt: skip
+    """Own block (N, R+1) in place: ray distances / range, then speed / top speed, in [0, 1]."""
+    n_rays = rays_m.shape[1]
+    inv_range = 1.0 / range_m
+    for i in range(rays_m.shape[0]):
+        for j in range(n_rays):
+            out[i, j] = rays_m[i, j] * inv_range
+        out[i, n_rays] = min(math.hypot(speed_x_mps[i], speed_y_mps[i]) / top_speed_mps, 1.0)

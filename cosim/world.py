@@ -26,11 +26,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from cosim import checkpoints, dynamics, rewards
+from cosim import checkpoints, dynamics, rewards, scoring
+from cosim.actions import clip_finite
 from cosim.drivers import AGENT, Driver, DriverContext, act_all, make_driver
 from cosim.errors import ConfigError, NetworkError
 from cosim.layout import draw_layout, draw_start
-from cosim.observation import ObservationLayout, build_observations
+from cosim.observation import ObservationLayout, build_observations, fill_own_payload
 from cosim.scenario.schema import ScenarioConfig
 from cosim.sensors import DEFAULT_RAY_ANGLES_DEG
 from cosim.sumo_sync import SumoCars, SumoSync
@@ -70,8 +71,7 @@ class _StepBuffers:
         self.own = np.zeros(n, dtype=np.int64)
         self.other = np.zeros(n, dtype=np.int64)
         self.finished = np.zeros(n, dtype=np.bool_)
-        self.progress = np.zeros(n)
-        self.partners = np.zeros(n)
+        self.scratch = np.zeros((4, n))  # progress, partners finished, steer change, speed
         self.lane = np.zeros(n, dtype=np.int64)
 
 
@@ -189,6 +189,8 @@ class WorldBatch:
         )
         self._weights = rewards.weights(cfg.rewards)
         self._smooth_rad = float(np.radians(cfg.rewards.smooth_max_steer_change_deg))
+        self._smooth_min_speed_mps = float(cfg.rewards.smooth_min_speed_mps)
+        self._partner_weights = self.partners.astype(np.float64)
         self._buf = _StepBuffers(n)
         self._payload = np.zeros((n, self.layout.payload_dim), dtype=np.float32)
         self._lane_flag = self.lane.astype(np.float32)
@@ -352,12 +354,9 @@ class WorldBatch:
         self._project(racing)
         self.geometry.update_vehicles(self.state, racing)
         # 6. collisions, checkpoints, finish, rewards
-        crash = self.geometry.collisions(racing)
         lane_now = self._buf.lane
         self.track.lane_of_into(self.s, self.d, lane_now)
-        off_road = racing & (lane_now < 0)
-        if off_road.any():
-            crash = np.where((crash == rewards.CRASH_NONE) & off_road, rewards.CRASH_BORDER, crash)
+        crash = self.geometry.collisions(racing, lane_now)  # off the road = border crash
         result = self._score(racing, timed, lane_now, crash)
         # 7. V2V and observations
         self._observe()
@@ -374,15 +373,15 @@ class WorldBatch:
             if acts.size != 2 * shape[0] * shape[1]:
                 raise ValueError(f"actions must have shape {shape}, got {acts.shape}")
             acts = acts.reshape(shape)
-        if not np.isfinite(acts.sum()):  # one reduction: NaN / inf anywhere
-            bad = ~np.isfinite(acts)
-            w, a, _ = np.argwhere(bad)[0] if bad.any() else (0, 0, 0)
+        clipped = np.empty(shape)  # a new array: the caller's actions stay as given
+        bad = clip_finite(acts.reshape(-1), clipped.reshape(-1))
+        if bad >= 0:
+            w, a, _ = np.unravel_index(bad, shape)
             raise ValueError(
                 f"action of agent {self.agent_names[a]!r} in world {w} is not finite: "
                 f"{acts[w, a].tolist()}"
             )
-        clipped = np.maximum(acts, -1.0)  # a new array: the caller's actions stay as given
-        return np.minimum(clipped, 1.0, out=clipped)
+        return clipped
 
     def _push_to_sumo(self, racing: np.ndarray) -> None:
         if racing.all():  # the usual case: everybody moves
@@ -416,10 +415,14 @@ class WorldBatch:
     def _score(
         self, racing: np.ndarray, timed: np.ndarray, lane_now: np.ndarray, crash: np.ndarray
     ) -> StepResult:
-        t, cfg, b = self.track, self.cfg, self._buf
-        checkpoints.progress_step(
+        t, b = self.track, self._buf
+        terms = np.empty((self.N, len(rewards.TERMS)))
+        reward = np.empty(self.N)
+        any_finished = scoring.score_step(
+            self.V,
             self.s,
             racing,
+            timed,
             lane_now,
             self.lane,
             crash,
@@ -427,48 +430,41 @@ class WorldBatch:
             t.finish_s_m,
             self.last_gate,
             self.best_s,
-            b.own,
-            b.other,
-            b.finished,
-            b.progress,
-        )
-        finished_now = b.finished.copy()
-        b.partners[:] = 0.0
-        if finished_now.any():
-            fin = finished_now.reshape(self.B, self.V).astype(np.float64)
-            b.partners[:] = (fin @ self.partners.astype(np.float64)).reshape(-1)
-        steer_now = self.state[:, dynamics.STEER]
-        speed = np.hypot(self.state[:, dynamics.VX], self.state[:, dynamics.VY])
-        terms = np.empty((self.N, len(rewards.TERMS)))
-        rewards.terms_step(
+            self.state,
+            self.prev_steer,
+            self._partner_weights,
             self._weights,
             self.dt_s,
             self._smooth_rad,
-            cfg.rewards.smooth_min_speed_mps,
-            racing,
-            timed,
+            self._smooth_min_speed_mps,
+            b.scratch,
             b.own,
             b.other,
-            finished_now,
-            crash,
-            steer_now - self.prev_steer,
-            speed,
-            b.partners,
-            b.progress,
+            b.finished,
             terms,
+            self.term_sums,
+            reward,
         )
-        self.prev_steer[:] = steer_now
-        self.term_sums += terms
-        reward = terms.sum(axis=1)
-        for g in np.flatnonzero(finished_now) if finished_now.any() else ():
+        finished_now = b.finished.copy()
+        for g in np.flatnonzero(finished_now) if any_finished else ():
             self.status[g] = FINISHED
             self.finish_step[g] = self.steps[self.world_of[g]]
             self.sumo.remove_controlled(int(self.world_of[g]), self.names[self.slot_of[g]])
         self._handle_crashes(crash)
-        done = self.status >= FINISHED  # FINISHED or OUT
-        truncated = self.steps >= self._limit_steps
-        all_done = (done | self._unwatched).reshape(self.B, self.V).all(axis=1)
-        over = truncated | all_done
+        done = np.empty(self.N, dtype=np.bool_)
+        truncated = np.empty(self.B, dtype=np.bool_)
+        over = np.empty(self.B, dtype=np.bool_)
+        scoring.episode_flags(
+            self.V,
+            self.status,
+            FINISHED,  # FINISHED or OUT
+            self._unwatched,
+            self.steps,
+            self._limit_steps,
+            done,
+            truncated,
+            over,
+        )
         bv = (self.B, self.V)
         return StepResult(
             observation=self.observation,
@@ -477,7 +473,7 @@ class WorldBatch:
             done=done.reshape(bv),
             crash=crash.reshape(bv),
             finished_now=finished_now.reshape(bv),
-            truncated=truncated & ~all_done,
+            truncated=truncated,
             over=over,
         )
 
@@ -528,10 +524,15 @@ class WorldBatch:
             self.state, racing, self.ray_angles_rad, self.range_m, self.rays_m, self.ray_hit
         )
         payload = self._payload
-        np.multiply(self.rays_m, 1.0 / self.range_m, out=payload[:, :-1], casting="same_kind")
-        speed = np.hypot(self.state[:, dynamics.VX], self.state[:, dynamics.VY])
-        np.minimum(speed * (1.0 / self.params.top_speed_mps), 1.0, out=speed)  # speed >= 0
-        payload[:, -1] = speed
+        st = self.state
+        fill_own_payload(
+            self.rays_m,
+            st[:, dynamics.VX],
+            st[:, dynamics.VY],
+            self.range_m,
+            self.params.top_speed_mps,
+            payload,
+        )
         pose = np.ascontiguousarray(self.state[:, dynamics.X : dynamics.YAW + 1])
         if first or self.v2v.n_links == 0:
             arrivals = self._no_arrivals

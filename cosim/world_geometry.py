@@ -11,6 +11,7 @@ preallocated buffers and calls the numba kernels without per-call validation.
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 from cosim import dynamics
@@ -142,8 +143,9 @@ class SceneGeometry:
             out_dist[~racing] = range_m
             out_hit[~racing] = -1
 
-    def collisions(self, racing: np.ndarray) -> np.ndarray:
-        """CRASH_* code (N,) of each racing vehicle: vehicle beats obstacle beats border."""
+    def collisions(self, racing: np.ndarray, lane_now: np.ndarray) -> np.ndarray:
+        """CRASH_* code (N,) of each racing vehicle: vehicle beats obstacle beats border;
+        a vehicle in no lane (`lane_now` < 0: off the road) has hit the border."""
         corners, group, owner, kind = self._rects()
         collide_into(
             self._veh_corners,
@@ -156,14 +158,8 @@ class SceneGeometry:
             self._hit_static,
             self._hit_rect,
         )
-        code = np.where(self._hit_static, CRASH_BORDER, CRASH_NONE)
-        hit = self._hit_rect
-        if hit.max() >= 0:
-            hit_kind = np.where(hit >= 0, kind[np.maximum(hit, 0)], -1)
-            code[hit_kind == KIND_OBSTACLE] = CRASH_OBSTACLE
-            code[(hit_kind == KIND_CONTROLLED) | (hit_kind == KIND_SUMO)] = CRASH_VEHICLE
-        if not racing.all():
-            code[~racing] = CRASH_NONE
+        code = np.empty(self.N, dtype=np.int64)
+        _crash_codes(self._hit_static, self._hit_rect, kind, racing, lane_now, code)
         return code
 
     def spawn_is_free(self, g: int, pose: np.ndarray) -> bool:
@@ -186,3 +182,24 @@ class SceneGeometry:
     def sumo_cars(self) -> SumoCars:
         """SUMO's own cars of the last step (local coordinates)."""
         return self._sumo
+
+
+@numba.njit(cache=True)
+def _crash_codes(
+    hit_static: np.ndarray,
+    hit_rect: np.ndarray,
+    rect_kind: np.ndarray,
+    racing: np.ndarray,
+    lane_now: np.ndarray,
+    out: np.ndarray,
+) -> None:
+    """CRASH_* per vehicle from the collision kernel's hits (see `SceneGeometry.collisions`)."""
+    for i in range(out.shape[0]):
+        code = CRASH_NONE
+        if racing[i]:
+            h = hit_rect[i]
+            if h >= 0:
+                code = CRASH_OBSTACLE if rect_kind[h] == KIND_OBSTACLE else CRASH_VEHICLE
+            elif hit_static[i] or lane_now[i] < 0:
+                code = CRASH_BORDER
+        out[i] = code
