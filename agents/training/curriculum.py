@@ -30,6 +30,8 @@ from agents.training.model import WarmupPPO, export_weights, import_weights, mak
 from agents.vec_env import BatchedVecEnv
 from cosim.scenario.loader import load_scenario
 
+REPO_ROOT = Path(__file__).resolve().parents[2]  # the checkout (manifests name paths from it)
+
 EVAL_COLUMNS = [
     "stage",
     "timesteps",
@@ -54,6 +56,31 @@ def git_commit() -> str:
         return out.stdout.strip() or "unknown"
     except (OSError, subprocess.SubprocessError):
         return "unknown"
+
+
+def git_dirty() -> bool | None:
+    """True if tracked files differ from HEAD (the commit alone does not say how a model was
+    made), None if git cannot tell."""
+    try:
+        out = subprocess.run(
+            ["git", "status", "--porcelain", "--untracked-files=no"],
+            capture_output=True,
+            text=True,
+            timeout=10,
+            cwd=Path(__file__).resolve().parent,
+        )
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return bool(out.stdout.strip()) if out.returncode == 0 else None
+
+
+def _shown(path: Path | str) -> str:
+    """A path for the manifest: relative to the repository root when inside it."""
+    p = Path(path).resolve()
+    try:
+        return str(p.relative_to(REPO_ROOT))
+    except ValueError:
+        return str(p)
 
 
 @dataclass
@@ -300,9 +327,9 @@ class CurriculumRunner:
         manifest = {
             "complete": True,
             "name": stage.name,
-            "curriculum": str(self.cfg.file),
-            "scenario": str(stage.scenario),
-            "eval_scenario": str(stage.eval_scenario),
+            "curriculum": _shown(self.cfg.file),
+            "scenario": _shown(stage.scenario),
+            "eval_scenario": _shown(stage.eval_scenario),
             "trainee": stage.trainee,
             "partners": {k: str(v) for k, v in partners.items()},
             "seed": self.cfg.seed,
@@ -314,6 +341,7 @@ class CurriculumRunner:
             "promoted": bool(state.get("promoted", False)),
             "wall_time_s": round(float(state.get("wall_s_before", 0.0)), 1),
             "commit": git_commit(),
+            "commit_dirty": git_dirty(),
             "evaluation": state.get("best"),
             "imitation": imitation,
             "ppo": {k: getattr(self.cfg.ppo, k) for k in self.cfg.ppo.__dataclass_fields__},

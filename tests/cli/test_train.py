@@ -66,6 +66,9 @@ def test_every_stage_runs_from_the_previous_weights(trained: Path) -> None:
         m = json.loads((sdir / "manifest.json").read_text())
         assert m["complete"] and m["trainee"] == stage.trainee and m["seed"] == cfg.seed
         assert m["steps"]["ppo"] >= 128 and m["steps"]["imitation"] > 0 and m["wall_time_s"] > 0
+        known = len(m["commit"]) == 40 and m["commit_dirty"] in (True, False)
+        assert known or m["commit"] == "unknown"
+        assert m["eval_scenario"] == f"scenarios/{stage.eval_scenario.name}"  # repo-relative
         assert set(m["partners"]) == set(stage.partners)
         for vehicle, source in stage.partners.items():  # the frozen partner: an earlier stage
             assert m["partners"][vehicle] == str(trained / source / "policy.npz")
