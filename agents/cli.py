@@ -216,10 +216,13 @@ def _cmd_models(args: argparse.Namespace) -> int:
         m = read_manifest(path)
         ev = m.get("evaluation") or {}
         steps = (m.get("steps") or {}).get("total", "?")
+        crash_free, lap = ev.get("crash_free"), ev.get("mean_lap_time_s")
+        crash_free_s = f"{100 * crash_free:.0f} %" if isinstance(crash_free, float | int) else "?"
+        lap_s = f"{lap:.2f} s" if isinstance(lap, float | int) else "-"
         print(
-            f"{name:10s} trainee {m.get('trainee', '?')}, {steps} steps, "
+            f"{name:16s} trainee {m.get('trainee', '?')}, {steps} steps, "
             f"{m.get('wall_time_s', '?')} s, commit {str(m.get('commit', '?'))[:10]}, "
-            f"eval {ev.get('crash_free', '?')} crash-free, lap {ev.get('mean_lap_time_s', '?')}"
+            f"eval {crash_free_s} crash-free of {ev.get('laps', '?')} laps, mean lap {lap_s}"
         )
     return EXIT_OK
 
