@@ -193,6 +193,14 @@ def test_drivers(capsys) -> None:
     assert {"lane_keeping", "idle", "agent"} <= set(names)
 
 
+def test_models_lists_the_shipped_models_with_their_manifests(capsys) -> None:
+    assert main(["models"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    by_name = {ln.split()[0]: ln for ln in lines}
+    for stage in ("stage1", "stage2", "stage3", "stage4"):
+        assert "crash-free of 20 laps" in by_name[stage] and "commit " in by_name[stage]
+
+
 def test_out_that_is_a_file_is_rejected(tmp_path, capsys) -> None:
     target = tmp_path / "taken"
     target.write_text("x")
