@@ -1,0 +1,75 @@
+"""A/B: step throughput of two checkouts of coopdrive, side by side in one run.
+
+Each round runs every case once per checkout, alternating, each in a fresh process with
+that checkout first on PYTHONPATH, so machine noise hits both alike; prints medians and
+the ratio B / A. Cases: ``stage4`` (the two-AV stage-4 world, world steps/s) and
+``vec16`` (the batched VecEnv with 16 stage-1 worlds, agent-steps/s), as in
+step_throughput.py.
+
+    git worktree add /tmp/base HEAD~3
+    python benchmarks/ab_checkouts.py /tmp/base . --rounds 3
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+from pathlib import Path
+
+_CASE = r"""
+import json, sys
+sys.path.insert(0, "benchmarks")
+import step_throughput as st
+case = sys.argv[1]
+if case == "stage4":
+    c = st.WorldCase("stage4", "controller")
+    c.run(300, 10000)
+    out = [700 / c.run(700, s)["elapsed_s"] for s in range(4)]
+else:
+    c = st.VecCase(16, "controller")
+    c.run(100, 10000)
+    out = [r["agent_steps"] / r["elapsed_s"] for r in (c.run(700, s) for s in range(3))]
+c.close()
+print(json.dumps(out))
+"""
+
+
+def run_case(tree: Path, case: str) -> list[float]:
+    """Rates of one case in a fresh process of checkout `tree`."""
+    env = dict(os.environ, PYTHONPATH=str(tree))
+    out = subprocess.run(
+        [sys.executable, "-c", _CASE, case], cwd=tree, env=env, capture_output=True, text=True
+    )
+    if out.returncode != 0:
+        raise SystemExit(f"{tree}: case {case} failed:\n{out.stderr[-2000:]}")
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Parse arguments, run the rounds, print medians and ratios."""
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("a", type=Path, help="checkout A (the baseline)")
+    ap.add_argument("b", type=Path, help="checkout B")
+    ap.add_argument("--rounds", type=int, default=3, help="rounds (default 3)")
+    ap.add_argument("--cases", nargs="+", default=["stage4", "vec16"], choices=["stage4", "vec16"])
+    args = ap.parse_args(argv)
+    trees = {"A": args.a.resolve(), "B": args.b.resolve()}
+    rates: dict[tuple[str, str], list[float]] = {}
+    for _ in range(args.rounds):
+        for name, tree in trees.items():
+            for case in args.cases:
+                rates.setdefault((name, case), []).extend(run_case(tree, case))
+    for case in args.cases:
+        med = {n: statistics.median(rates[(n, case)]) for n in trees}
+        unit = "world steps/s" if case == "stage4" else "agent-steps/s"
+        ratio = med["B"] / med["A"]
+        print(f"{case}: A {med['A']:,.0f}  B {med['B']:,.0f} {unit}  ratio B/A {ratio:.3f}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
