@@ -140,26 +140,24 @@ class _Window:
 
 def drive_command(args: argparse.Namespace) -> int:
     """Validate, open the window, race with the keyboard driver, write what finished."""
-    from agents.commands.run import check_scenario, replay_saver, write_results
+    from agents.commands.run import (
+        check_laps_and_seed,
+        check_scenario,
+        refuse_agents,
+        replay_saver,
+        write_results,
+    )
     from agents.plots import vehicle_colours
     from agents.races import run_races
 
     cfg = load_scenario(args.scenario)
     seed = cfg.seed if args.seed is None else args.seed
-    if args.laps < 1:
-        raise ConfigError("command line", "--laps", f"must be at least 1, got {args.laps}")
-    if seed < 0:
-        raise ConfigError("command line", "--seed", f"must be >= 0, got {seed}")
+    check_laps_and_seed(args.laps, seed)
     if not (math.isfinite(args.speed) and 0.1 <= args.speed <= 50.0):
         raise ConfigError("command line", "--speed", f"must be in 0.1..50, got {args.speed}")
     vehicle = pick_vehicle(cfg, args.vehicle)
     cfg = keyboard_scenario(cfg, vehicle)
-    agents = [v.name for v in cfg.vehicles if v.driver == "agent"]
-    if agents:
-        raise ConfigError(
-            str(args.scenario), "vehicles", f"{agents} have driver 'agent'; `drive` needs a "
-            "driver for every other vehicle (e.g. driver = \"policy\" with a model)"
-        )  # fmt: skip
+    refuse_agents(cfg, args.scenario, "`drive` needs a driver for every other vehicle")
     out = Path(args.out) if args.out else Path("runs") / f"drive_{cfg.name}"
     if out.exists() and not out.is_dir():
         raise ConfigError("command line", "--out", f"{out} exists and is not a folder")

@@ -132,6 +132,24 @@ def write_results(
     print(f"wrote {out / 'results.csv'}, {out / 'results.json'}, {out / 'trajectories.png'}{extra}")
 
 
+def check_laps_and_seed(laps: int, seed: int) -> None:
+    """ConfigError naming the command-line option for fewer than 1 lap or a negative seed."""
+    if laps < 1:
+        raise ConfigError("command line", "--laps", f"must be at least 1, got {laps}")
+    if seed < 0:
+        raise ConfigError("command line", "--seed", f"must be >= 0, got {seed}")
+
+
+def refuse_agents(cfg: ScenarioConfig, scenario: str | Path, why: str) -> None:
+    """ConfigError if a vehicle has driver 'agent' (nobody would act for it here)."""
+    agents = [v.name for v in cfg.vehicles if v.driver == "agent"]
+    if agents:
+        raise ConfigError(
+            str(scenario), "vehicles", f"{agents} have driver 'agent'; {why} "
+            "(e.g. driver = \"policy\" with a model)"
+        )  # fmt: skip
+
+
 def run_command(args: argparse.Namespace) -> int:
     """Validate everything first, then race, then write the outputs."""
     from tqdm import tqdm
@@ -143,16 +161,8 @@ def run_command(args: argparse.Namespace) -> int:
     default_laps = cfg.population.laps_per_participant if cfg.population else cfg.laps
     laps = default_laps if args.laps is None else args.laps
     seed = cfg.seed if args.seed is None else args.seed
-    if laps < 1:
-        raise ConfigError("command line", "--laps", f"must be at least 1, got {laps}")
-    if seed < 0:
-        raise ConfigError("command line", "--seed", f"must be >= 0, got {seed}")
-    agents = [v.name for v in cfg.vehicles if v.driver == "agent"]
-    if agents:
-        raise ConfigError(
-            str(args.scenario), "vehicles", f"{agents} have driver 'agent'; `run` needs a driver "
-            "for every vehicle (e.g. driver = \"policy\" with a model)"
-        )  # fmt: skip
+    check_laps_and_seed(laps, seed)
+    refuse_agents(cfg, args.scenario, "`run` needs a driver for every vehicle")
     gui = bool(args.gui or cfg.sumo.gui)
     out = Path(args.out) if args.out else Path("runs") / cfg.name
     if out.exists() and not out.is_dir():
