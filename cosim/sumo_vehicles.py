@@ -8,7 +8,7 @@ does. Poses cross to SUMO only through `cosim.sumo_coords`.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from typing import Any
 
 import numpy as np
@@ -125,12 +125,7 @@ class VehicleCommands:
             raise _non_finite(ids[int(np.argmin(finite))])
         xs, ys = centre_to_front_bumper(xa, ya, yawa, np.array(self._lengths_of(ids)))
         navs = yaw_to_sumo_angle_deg(yawa).tolist()
-        move = api.vehicle.moveToXY
-        for vid, xf, yf, nav in zip(ids, xs.tolist(), ys.tolist(), navs, strict=True):
-            try:
-                move(vid, "", -1, xf, yf, nav, KEEP_ROUTE_FREE, MATCH_THRESHOLD_M)
-            except self._errors as exc:
-                self._readd(str(vid), xf, yf, nav, exc)
+        self._send_moves(api, ids, zip(xs.tolist(), ys.tolist(), navs, strict=True))
 
     def _move_few(
         self, api: Any, ids: Sequence[str], x: ArrayLike, y: ArrayLike, yaw: ArrayLike
@@ -144,9 +139,16 @@ class VehicleCommands:
             bad = [i for i in range(n) if not math.isfinite(xl[i] + yl[i] + yawl[i])]
             raise _non_finite(ids[bad[0]])
         lengths = self._lengths_of(ids)
+        poses = zip(xl, yl, yawl, lengths, strict=True)
+        self._send_moves(api, ids, (pose_to_sumo(*pose) for pose in poses))
+
+    def _send_moves(
+        self, api: Any, ids: Sequence[str], front_poses: Iterable[tuple[float, float, float]]
+    ) -> None:
+        """moveToXY each vehicle to its (front-bumper x, y [m], SUMO angle [deg]); one SUMO
+        dropped is re-added there."""
         move = api.vehicle.moveToXY
-        for vid, cx, cy, a, length in zip(ids, xl, yl, yawl, lengths, strict=True):
-            xf, yf, nav = pose_to_sumo(cx, cy, a, length)
+        for vid, (xf, yf, nav) in zip(ids, front_poses, strict=True):
             try:
                 move(vid, "", -1, xf, yf, nav, KEEP_ROUTE_FREE, MATCH_THRESHOLD_M)
             except self._errors as exc:
