@@ -10,5 +10,5 @@ if [ ! -x .venv/bin/python ]; then
 fi
 .venv/bin/python -m pip install --quiet --upgrade pip
 .venv/bin/python -m pip install --quiet "torch==2.13.0"
-.venv/bin/python -m pip install --quiet -e ".[test,ray]"
+.venv/bin/python -m pip install --quiet -e ".[test,ray,benchmarks,onnx]"
 echo "coopdrive installed in .venv: run .venv/bin/coopdrive --help"

@@ -19,11 +19,19 @@ def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="coopdrive",
         description="SUMO-based co-simulation for cooperative autonomous driving with deep RL. "
-        "Each experiment is a scenario file (TOML) in scenarios/.",
-        epilog="Example: coopdrive run scenarios/stage4_bidirectional.toml --laps 10 "
-        "--out runs/stage4",
+        "Each experiment is a scenario file (TOML); the bundled ones run by name "
+        "(`coopdrive scenarios` lists them).",
+        epilog="Example: coopdrive run stage4_bidirectional --laps 10 --out runs/stage4",
     )
     p.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
+    p.add_argument(
+        "-q", "--quiet", dest="global_quiet", action="store_true",
+        help="no progress bars, no warnings (errors still print)",
+    )  # fmt: skip
+    p.add_argument(
+        "-v", "--verbose", dest="verbosity", action="count", default=0,
+        help="more log output (-v info, -vv debug)",
+    )  # fmt: skip
     sub = p.add_subparsers(dest="command", metavar="COMMAND")
 
     run = sub.add_parser(
@@ -34,7 +42,7 @@ def _parser() -> argparse.ArgumentParser:
         "table and writes results.csv, results.json and trajectories.png into --out.",
     )
     run.add_argument(
-        "scenario", help="scenario file (TOML), e.g. scenarios/stage4_bidirectional.toml"
+        "scenario", help="scenario name (e.g. stage4_bidirectional) or file (TOML)"
     )
     run.add_argument(
         "--laps", type=int, default=None, help="number of races (default: the file's laps)"
@@ -42,6 +50,10 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--seed", type=int, default=None, help="run seed (default: the file's seed)")
     run.add_argument("--out", default=None, help="output folder (default: runs/<scenario name>)")
     run.add_argument("--gui", action="store_true", help="watch in sumo-gui (needs a display)")
+    run.add_argument(
+        "--delay", type=float, default=None, metavar="MS",
+        help="with --gui: wait MS milliseconds per 0.1 s step (default 100: real time)",
+    )  # fmt: skip
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     run.add_argument(
         "--no-record", action="store_true", help="do not write replays/race_NNNN.npz recordings"
@@ -128,14 +140,18 @@ def _parser() -> argparse.ArgumentParser:
     )
     drive.set_defaults(func=_cmd_drive)
 
+    from agents.commands.catalog import add_parser as add_scenarios
+    from agents.commands.export import add_parser as add_export
     from agents.commands.plot_training import add_parser as add_plot_training
     from agents.commands.reproduce import add_parser as add_reproduce
 
     add_reproduce(sub)
     add_plot_training(sub)
+    add_export(sub)
+    add_scenarios(sub)
 
     check = sub.add_parser("check", help="validate a scenario file and say what it sets up")
-    check.add_argument("scenario", help="scenario file (TOML)")
+    check.add_argument("scenario", help="scenario name or file (TOML)")
     check.set_defaults(func=_cmd_check)
 
     from agents.commands.evaluate import add_evaluate_parser
@@ -236,6 +252,20 @@ def _cmd_drivers(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _verbosity(args: argparse.Namespace) -> None:
+    """Apply -q / -v: logging level, warnings, the commands' own --quiet."""
+    import logging
+    import warnings
+
+    if args.global_quiet:
+        if hasattr(args, "quiet"):
+            args.quiet = True
+        warnings.simplefilter("ignore")
+        logging.basicConfig(level=logging.ERROR)
+    elif args.verbosity:
+        logging.basicConfig(level=logging.DEBUG if args.verbosity > 1 else logging.INFO)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the CLI with `argv` (default: sys.argv[1:]); returns the exit status."""
     parser = _parser()
@@ -246,6 +276,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not getattr(args, "func", None):
         parser.print_help()
         return EXIT_USAGE
+    _verbosity(args)
     try:
         return int(args.func(args))
     except CoopDriveError as err:

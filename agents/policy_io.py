@@ -127,6 +127,20 @@ def shipped_models() -> dict[str, Path]:
     return {p.parent.name: p for p in sorted(MODELS_DIR.glob("*/policy.npz")) if p.parent.is_dir()}
 
 
+SHIPPED_FILES = {"npz": "policy.npz", "sb3": "policy.zip"}
+
+
+def shipped_model_file(name: str, fmt: str = "npz") -> Path:
+    """The file of shipped model `name`: ``npz`` (coopdrive's) or ``sb3`` (a zip that
+    ``stable_baselines3.PPO.load`` reads). ValueError for an unknown name or format."""
+    models = shipped_models()
+    if name not in models:
+        raise ValueError(f"unknown model {name!r}; shipped models: {', '.join(models) or 'none'}")
+    if fmt not in SHIPPED_FILES:
+        raise ValueError(f"shipped formats are {', '.join(SHIPPED_FILES)}, not {fmt!r}")
+    return models[name].with_name(SHIPPED_FILES[fmt])
+
+
 def resolve_model(name: str | None, path: str | None) -> Path:
     """The policy file for driver options ``model = NAME`` or ``model_path = PATH``."""
     if (name is None) == (path is None):

@@ -21,6 +21,7 @@ import numpy as np
 
 from cosim import dynamics
 from cosim.scenario.schema import ScenarioConfig
+from cosim.sumo_outputs import output_args
 from cosim.world import FINISHED, STATUS_NAMES, WorldBatch
 
 
@@ -218,6 +219,7 @@ def run_races(
     *,
     gui: bool = False,
     fcd_dir: Path | None = None,
+    outputs_dir: Path | None = None,
     on_race: Callable[[RaceResult], None] | None = None,
     record: bool = True,
     record_rays: bool = False,
@@ -226,7 +228,8 @@ def run_races(
     """Run the races of `cfg` in this process (one SUMO at a time), in order.
 
     Without a population: `laps` races. With one: `laps` races per participant, race
-    numbers running on across participants. `fcd_dir` gets SUMO's --fcd-output per race.
+    numbers running on across participants. `fcd_dir` gets SUMO's --fcd-output per race,
+    `outputs_dir` the scenario's ``[sumo] outputs`` (`cosim.sumo_outputs`).
     `on_step(world)` is called after every step of every race (see `run_race`).
     """
     groups: list[tuple[ScenarioConfig, int, str]] = [(cfg, 0, "")]
@@ -242,6 +245,10 @@ def run_races(
                 if fcd_dir is not None:
                     fcd_dir.mkdir(parents=True, exist_ok=True)
                     world.sumo.fcd_output = fcd_dir / f"race_{i + 1:04d}.fcd.xml"
+                if outputs_dir is not None and gcfg.sumo.outputs:
+                    outputs_dir.mkdir(parents=True, exist_ok=True)
+                    extra = output_args(gcfg.sumo, outputs_dir, i + 1)
+                    world.sumo.extra_args = (*world.sumo.base_args, *extra)
                 res = run_race(
                     world, i, seeds[i], record=record, record_rays=record_rays, on_step=on_step
                 )

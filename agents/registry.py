@@ -36,3 +36,11 @@ def register_builtin_drivers() -> None:
         description="you, at the keyboard: arrows / WASD (`coopdrive drive`; options: "
         "steer_rate, centre_rate, throttle_rate [1/s])",
     )
+
+
+def register_builtin_renderer() -> None:
+    """Entry point ``coopdrive.renderers``: the pygame drawing behind the envs' render()."""
+    from agents.env_render import make_pygame_renderer
+    from cosim.renderers import register_renderer
+
+    register_renderer("pygame", make_pygame_renderer)

@@ -1,6 +1,7 @@
 """Per-lap results: the console table, CSV and JSON files, and the run summary.
 
-Files are written deterministically (fixed column order, fixed float formatting, no
+Race numbers in the files are 1-based, as in the table and ``replay --race N``
+(`RaceResult.race` stays the 0-based index). Files are written deterministically (fixed column order, fixed float formatting, no
 timestamps in the CSV), so the same scenario, laps and seed give a byte-identical CSV.
 Writes go to a temporary file first and are renamed into place (nothing half-written).
 """
@@ -46,7 +47,7 @@ def results_csv(results: list[RaceResult]) -> str:
     w.writerow(COLUMNS)
     for race in results:
         for rec in race.records:
-            w.writerow([_fmt(getattr(rec, c)) for c in COLUMNS])
+            w.writerow([_fmt(rec.race + 1 if c == "race" else getattr(rec, c)) for c in COLUMNS])
     return buf.getvalue()
 
 
@@ -87,13 +88,13 @@ def results_json(results: list[RaceResult], meta: dict[str, Any]) -> str:
         "summary": summarise(results),
         "races": [
             {
-                "race": r.race,
+                "race": r.race + 1,
                 "seed": r.seed,
                 "winner": r.winner,
                 "accident": r.accident,
                 "duration_s": round(r.duration_s, 3),
                 "obstacles": [[round(float(v), 3) for v in box] for box in r.obstacles],
-                "records": [asdict(rec) for rec in r.records],
+                "records": [asdict(rec) | {"race": rec.race + 1} for rec in r.records],
             }
             for r in results
         ],

@@ -56,6 +56,7 @@ class SumoSync:
         top_speed_mps: float,
         gui: bool = False,
         fcd_output: Path | None = None,
+        extra_args: tuple[str, ...] = (),
     ):
         self.n_worlds = n_worlds
         if n_worlds == 1:
@@ -73,6 +74,8 @@ class SumoSync:
         self._dims = (vehicle_length_m, vehicle_width_m, top_speed_mps)
         self.gui = gui
         self.fcd_output = fcd_output
+        self.base_args = tuple(extra_args)  # the scenario's SUMO options (every start)
+        self.extra_args = tuple(extra_args)  # these plus per-race outputs (set by the caller)
         self.bridge: SumoBridge | None = None
         self._controlled: set[str] = set()
         self._obstacles: dict[int, list[str]] = {w: [] for w in range(n_worlds)}
@@ -90,11 +93,13 @@ class SumoSync:
                 step_length_s=self.step_length_s,
                 gui=self.gui,
                 fcd_output=self.fcd_output,
+                extra_args=self.extra_args,
             )
             bridge.start()  # on failure nothing is kept: a later start() tries again
             self.bridge = bridge
         else:
             self.bridge.fcd_output = self.fcd_output  # may change between races
+            self.bridge.extra_args = tuple(self.extra_args)
             self.bridge.reset(seed)
         self._controlled.clear()
         self._obstacles = {w: [] for w in range(self.n_worlds)}

@@ -33,6 +33,7 @@ from cosim.errors import ConfigError, NetworkError
 from cosim.observation import ObservationLayout, build_observations, fill_own_payload
 from cosim.scenario.schema import ScenarioConfig
 from cosim.sensors import DEFAULT_RAY_ANGLES_DEG
+from cosim.sumo_outputs import sumo_option_args
 from cosim.sumo_sync import SumoSync
 from cosim.sumo_types import validate_network
 from cosim.track import Track, load_track
@@ -148,6 +149,7 @@ class WorldBatch(EpisodeMixin):
             top_speed_mps=self.params.top_speed_mps,
             gui=gui,
             fcd_output=fcd_output,
+            extra_args=sumo_option_args(cfg.sumo, gui),
         )
         self.traffic = TrafficManager(cfg.traffic, self.sumo, self.track, self.dt_s)
         n = self.N

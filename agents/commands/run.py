@@ -89,6 +89,7 @@ def write_results(
     """Write results.csv, results.json and trajectories.png into `out`; print the per-lap
     table, the summary and what was written (shared by `run` and `drive`)."""
     from agents.plots import plot_trajectories
+    from agents.provenance import provenance
     from agents.results_io import (
         atomic_write_text,
         lap_table,
@@ -103,6 +104,7 @@ def write_results(
         "laps": laps,
         "seed": seed,
         "commit": _commit(),
+        "provenance": provenance(cfg.file),
         "vehicles": {
             v.name: {
                 "lane": v.lane,
@@ -150,6 +152,19 @@ def refuse_agents(cfg: ScenarioConfig, scenario: str | Path, why: str) -> None:
         )  # fmt: skip
 
 
+def with_gui_delay(cfg: ScenarioConfig, delay_ms: float | None, gui: bool) -> ScenarioConfig:
+    """`cfg` with --delay MS as its sumo-gui delay (ConfigError without a GUI or out of range)."""
+    if delay_ms is None:
+        return cfg
+    if not gui:
+        raise ConfigError("command line", "--delay", "only applies with --gui (sumo-gui)")
+    if not 0.0 <= delay_ms <= 10000.0:
+        raise ConfigError("command line", "--delay", f"must be 0..10000 ms, got {delay_ms}")
+    from dataclasses import replace
+
+    return replace(cfg, sumo=replace(cfg.sumo, gui_delay_ms=float(delay_ms)))
+
+
 def run_command(args: argparse.Namespace) -> int:
     """Validate everything first, then race, then write the outputs."""
     from tqdm import tqdm
@@ -164,6 +179,7 @@ def run_command(args: argparse.Namespace) -> int:
     check_laps_and_seed(laps, seed)
     refuse_agents(cfg, args.scenario, "`run` needs a driver for every vehicle")
     gui = bool(args.gui or cfg.sumo.gui)
+    cfg = with_gui_delay(cfg, getattr(args, "delay", None), gui)
     out = Path(args.out) if args.out else Path("runs") / cfg.name
     if out.exists() and not out.is_dir():
         raise ConfigError("command line", "--out", f"{out} exists and is not a folder")
@@ -184,7 +200,11 @@ def run_command(args: argparse.Namespace) -> int:
 
     bar = tqdm(total=total, unit="race", disable=args.quiet, file=sys.stderr)
     fcd = out / "fcd" if cfg.sumo.fcd_output else None
-    results = run_races(cfg, laps, seed, gui=gui, fcd_dir=fcd, on_race=saved, record_rays=record)
+    outputs = out / "sumo" if cfg.sumo.outputs else None
+    results = run_races(
+        cfg, laps, seed, gui=gui, fcd_dir=fcd, outputs_dir=outputs, on_race=saved,
+        record_rays=record,
+    )  # fmt: skip
     bar.close()
     write_results(
         out,

@@ -42,6 +42,19 @@ def ship(out: Path, names: list[str]) -> list[Path]:
     return shipped
 
 
+def check_can_ship() -> None:
+    """ConfigError unless agents/models/ lies in a source checkout (never site-packages)."""
+    from agents.policy_io import MODELS_DIR
+    from cosim.catalog import is_source_checkout
+
+    if not is_source_checkout(MODELS_DIR):
+        raise ConfigError(
+            "command line", "--ship", f"writes into a source checkout's agents/models/, and "
+            f"{MODELS_DIR} is an installed package; train without --ship and pass the "
+            "policy file as model_path"
+        )  # fmt: skip
+
+
 def train_command(args: argparse.Namespace) -> int:
     """Validate the curriculum, then train (Ctrl-C saves; --resume continues)."""
     from agents.training.config import load_curriculum
@@ -49,6 +62,8 @@ def train_command(args: argparse.Namespace) -> int:
     from cosim.scenario.loader import load_scenario
 
     cfg = load_curriculum(args.curriculum)
+    if args.ship:
+        check_can_ship()
     n = len(cfg.stages)
     if not 1 <= args.stage <= n:
         raise ConfigError("command line", "--stage", f"must be 1..{n}, got {args.stage}")

@@ -1,8 +1,10 @@
 """The frozen-policy driver: a trained model drives a vehicle from its observation.
 
 Options (scenario ``driver_options``): ``model = "stage1"`` (a shipped model, see
-`coopdrive models`) or ``model_path = "runs/x/stage1/policy.npz"``. Inference is plain
-numpy (no torch), batched over every vehicle that uses the same file.
+`coopdrive models`) or ``model_path = "runs/x/stage1/policy.npz"``: a coopdrive ``.npz``,
+an SB3 ``.zip``, an ``.onnx`` (onnxruntime) or a TorchScript ``.pt`` file
+(`agents.policy_formats`). Inference of .npz and .zip is plain numpy (no torch),
+batched over every vehicle that uses the same file.
 """
 
 from __future__ import annotations
@@ -14,22 +16,23 @@ from typing import Any
 
 import numpy as np
 
-from agents.policy_io import PolicyWeights, load_policy, resolve_model
+from agents.policy_formats import Actor, load_actor
+from agents.policy_io import resolve_model
 from cosim.drivers import DriverContext, DriverView
 
 _OPTIONS = ("model", "model_path")
 
 
 @lru_cache(maxsize=32)
-def _cached(path: str, mtime_ns: int) -> PolicyWeights:
-    return load_policy(path)
+def _cached(path: str, mtime_ns: int) -> Actor:
+    return load_actor(path)
 
 
-def policy_from_file(path: Path) -> PolicyWeights:
-    """Load (cached by path and modification time) a policy file."""
+def policy_from_file(path: Path) -> Actor:
+    """Load (cached by path and modification time) a policy file of any format."""
     p = path.resolve()
     if not p.is_file():
-        return load_policy(p)  # raises the clear error
+        return load_actor(p)  # raises the clear error
     return _cached(str(p), p.stat().st_mtime_ns)
 
 

@@ -20,7 +20,9 @@ from pathlib import Path
 from typing import Any
 
 from agents.evaluation.results import canonical, stable_key
-from agents.policy_io import PolicyFileError, load_policy, resolve_model
+from agents.policy_formats import SUFFIXES, load_actor
+from agents.policy_io import PolicyFileError, resolve_model
+from cosim.catalog import MATRIX_DIRS, resolve_file
 from cosim.errors import ConfigError
 from cosim.scenario.loader import load_scenario
 from cosim.scenario.schema import ScenarioConfig
@@ -125,8 +127,9 @@ def thaw(value: Any) -> Any:
 
 
 def load_matrix(path: str | Path) -> Matrix:
-    """Read, validate and expand a matrix file; every cell is checked against its scenario."""
-    path = Path(path)
+    """Read, validate and expand a matrix file (a path or a bundled name, e.g. ``paper``);
+    every cell is checked against its scenario."""
+    path = resolve_file(path, MATRIX_DIRS)
     shown = str(path)
     ctx = Context(shown, path.resolve().parent)
     cfg: MatrixConfig = build(MatrixConfig, read_toml(path.resolve(), shown, "matrix file"), ctx)
@@ -300,7 +303,7 @@ def _model_file(value: Any, ctx: Context, where: str) -> Path:
     """The policy file of a ``models`` entry, loaded once to prove it is a policy."""
     if not isinstance(value, str) or not value:
         raise ctx.fail(where, "must be a shipped model name or a policy file path (string)")
-    if "/" in value or value.endswith(".npz"):
+    if "/" in value or Path(value).suffix.lower() in SUFFIXES:
         path = (ctx.base_dir / value).expanduser().resolve()
         if not path.is_file():
             raise ctx.fail(where, f"policy file not found: {value} (looked for {path})")
@@ -310,7 +313,7 @@ def _model_file(value: Any, ctx: Context, where: str) -> Path:
         except ValueError as err:
             raise ctx.fail(where, str(err)) from None
     try:
-        load_policy(path)
+        load_actor(path)
     except PolicyFileError as err:
         raise ctx.fail(where, str(err)) from None
     return path
@@ -359,7 +362,7 @@ def build_cell(raw: dict[str, Any], ctx: Context) -> Cell:
                        f"{cfg.name!r}; give each a model")  # fmt: skip
     obs_dim = check_scenario(cfg).layout.dim
     for veh, path in files.items():
-        took = load_policy(path).obs_dim
+        took = load_actor(path).obs_dim
         if took != obs_dim:
             raise ctx.fail(f"{raw['where_models']}.{veh}", f"the policy takes {took} "
                            f"observations, scenario {cfg.name!r} gives {obs_dim}")  # fmt: skip

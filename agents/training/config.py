@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
+from cosim.catalog import CURRICULUM_DIRS, resolve_file
 from cosim.errors import ConfigError
 from cosim.scenario.validate import Context, build, read_toml, spec
 
@@ -120,8 +121,9 @@ class CurriculumConfig:
 
 
 def load_curriculum(path: str | Path) -> CurriculumConfig:
-    """Read and validate a curriculum file; ConfigError on any problem."""
-    path = Path(path)
+    """Read and validate a curriculum file (a path or a bundled name, e.g. ``curriculum``);
+    ConfigError on any problem."""
+    path = resolve_file(path, CURRICULUM_DIRS)
     shown = str(path)
     data = read_toml(path, shown, "curriculum file")
     ctx = Context(shown, path.resolve().parent)

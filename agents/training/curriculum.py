@@ -22,6 +22,7 @@ from typing import Any
 from tqdm import tqdm
 
 from agents.policy_io import PolicyWeights, load_policy, save_policy
+from agents.provenance import provenance, relative_path
 from agents.training.callbacks import StageCallback, save_atomic
 from agents.training.config import CurriculumConfig, StageConfig
 from agents.training.evaluation import Evaluator, with_policies
@@ -75,12 +76,13 @@ def git_dirty() -> bool | None:
 
 
 def _shown(path: Path | str) -> str:
-    """A path for the manifest: relative to the repository root when inside it."""
+    """A path for the manifest: relative to the repository root when inside it, else the
+    bundled name or the bare file name (never a machine's absolute path)."""
     p = Path(path).resolve()
     try:
-        return str(p.relative_to(REPO_ROOT))
+        return p.relative_to(REPO_ROOT).as_posix()
     except ValueError:
-        return str(p)
+        return p.name
 
 
 @dataclass
@@ -331,7 +333,7 @@ class CurriculumRunner:
             "scenario": _shown(stage.scenario),
             "eval_scenario": _shown(stage.eval_scenario),
             "trainee": stage.trainee,
-            "partners": {k: str(v) for k, v in partners.items()},
+            "partners": {k: relative_path(v, sdir) for k, v in partners.items()},
             "seed": self.cfg.seed,
             "steps": {
                 "imitation": int(imitation.get("env_steps", 0)),
@@ -342,6 +344,7 @@ class CurriculumRunner:
             "wall_time_s": round(float(state.get("wall_s_before", 0.0)), 1),
             "commit": git_commit(),
             "commit_dirty": git_dirty(),
+            "provenance": provenance(stage.scenario),
             "evaluation": state.get("best"),
             "imitation": imitation,
             "ppo": {k: getattr(self.cfg.ppo, k) for k in self.cfg.ppo.__dataclass_fields__},

@@ -5,12 +5,16 @@ trainee reaches the finish (or crashes, with ``[episode] end_on_crash``) and is
 truncated at the time limit. Each reset restarts SUMO with a seed drawn from the
 env's RNG, so ``reset(seed=s)`` fixes the whole episode (SUMO included).
 
-libsumo runs one simulation per process: create one of these per process (use
-SubprocVecEnv or the batched VecEnv for many), and close it before making another.
+libsumo runs one simulation per process: use one of these per process (SubprocVecEnv,
+or the batched VecEnv, for many; DummyVecEnv / ``make_vec_env`` with several envs cannot
+work). A second env that resets in the same process takes the simulation over: the first
+is closed and says so if it is stepped again (its own reset takes it back). That is what
+lets Gymnasium's ``check_env`` make its extra envs from the spec.
 """
 
 from __future__ import annotations
 
+import weakref
 from pathlib import Path
 from typing import Any
 
@@ -22,11 +26,24 @@ from cosim.envs.common import action_space, as_config, observation_space, vehicl
 from cosim.scenario.schema import ScenarioConfig
 from cosim.world import WorldBatch
 
+_owner: weakref.ref | None = None  # the env whose world holds this process's SUMO
+
+
+def _claim(env: CoopDriveEnv) -> None:
+    """Make `env` the holder of the process's simulation, closing another env's."""
+    global _owner
+    other = _owner() if _owner is not None else None
+    if other is not None and other is not env:
+        other.world.close()
+        other._over = True
+        other._taken_over = True
+    _owner = weakref.ref(env)
+
 
 class CoopDriveEnv(gym.Env):
     """One AV learns; the rest of the scenario drives itself (frozen policies, scripts)."""
 
-    metadata = {"render_modes": [], "render_fps": 10}
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
 
     def __init__(
         self,
@@ -34,6 +51,7 @@ class CoopDriveEnv(gym.Env):
         trainee: str | None = None,
         *,
         render_mode: str | None = None,
+        render_size: tuple[int, int] = (640, 480),
     ):
         cfg = as_config(scenario)
         if trainee is None:
@@ -47,8 +65,11 @@ class CoopDriveEnv(gym.Env):
                 f"vehicles {others} have driver 'agent' too; this env trains one vehicle "
                 "(use CoopDriveParallelEnv for several)"
             )
-        if render_mode is not None:
-            raise ValueError("rendering is not supported by this env; use `coopdrive replay`")
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(
+                f"render_mode {render_mode!r} is not supported; use one of "
+                f"{self.metadata['render_modes']} or None"
+            )
         self.cfg = cfg
         self.trainee = trainee
         self.render_mode = render_mode
@@ -57,18 +78,32 @@ class CoopDriveEnv(gym.Env):
         self.observation_space = observation_space(self.world.layout.dim)
         self.action_space = action_space()
         self._over = True
+        self._taken_over = False
+        self._render_size = (int(render_size[0]), int(render_size[1]))
+        self._renderer = None
+        self.metadata = dict(self.metadata, render_fps=round(1.0 / cfg.physics.control_dt_s))
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         """Start a new race; returns (observation, info)."""
         super().reset(seed=seed)
+        _claim(self)
+        self._taken_over = False
         world_seed = int(self.np_random.integers(0, 2**31 - 1))
         obs = self.world.reset(world_seed)
         self._over = False
+        if self.render_mode == "human":
+            self.render()
         return obs[0, self.slot].copy(), vehicle_info(self.world, 0, self.slot)
 
     def step(self, action):
         """Apply (steer, throttle); returns obs, reward, terminated, truncated, info."""
         if self._over:
+            if self._taken_over:
+                raise RuntimeError(
+                    "another CoopDriveEnv reset in this process and took over SUMO (libsumo "
+                    "runs one simulation per process): call reset() again, or use one env per "
+                    "process (SubprocVecEnv) or BatchedVecEnv"
+                )
             raise RuntimeError("the episode is over: call reset() first")
         act = np.asarray(action, dtype=np.float64).reshape(1, 1, 2)
         res = self.world.step(act)
@@ -77,8 +112,27 @@ class CoopDriveEnv(gym.Env):
         self._over = terminated or truncated or bool(res.over[0])
         info = vehicle_info(self.world, 0, self.slot, res)
         obs = res.observation[0, self.slot].copy()
+        if self.render_mode == "human":
+            self.render()
         return obs, float(res.reward[0, self.slot]), terminated, truncated, info
 
+    def render(self):
+        """The top-down frame following the trainee: an (H, W, 3) uint8 array for
+        ``rgb_array``; ``human`` draws it into a window at the control rate."""
+        if self.render_mode is None:
+            return None
+        if self._renderer is None:
+            from cosim.renderers import make_renderer
+
+            self._renderer = make_renderer(self._render_size)
+        if self.render_mode == "rgb_array":
+            return self._renderer.rgb(self.world, 0, self.slot)
+        self._renderer.show(self.world, 0, self.slot, self.metadata["render_fps"])
+        return None
+
     def close(self) -> None:
-        """Close SUMO; safe to call twice."""
+        """Close SUMO and any window; safe to call twice."""
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
         self.world.close()

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import inspect
 import typing
 from pathlib import Path
 
@@ -32,12 +33,13 @@ def _table(cls: type, title: str) -> str:
     rows = [r for r in rows if r[0].split(".")[0] not in nested]
     out = [
         f"\n## {title}\n",
-        (cls.__doc__ or "").strip(),
+        inspect.cleandoc(cls.__doc__ or ""),
         "",
         "| key | type | default | meaning |",
         "|---|---|---|---|",
     ]
     for key, tp, default, doc in rows:
+        default = default.replace("mappingproxy({})", "{}")
         out.append(f"| `{key}` | {tp.replace('|', '/')} | `{default}` | {doc} |")
     return "\n".join(out) + "\n"
 
@@ -56,6 +58,11 @@ def render() -> str:
         ("[obstacles]", schema.ObstacleConfig),
         ("[[obstacles.placements]]", schema.ObstaclePlacement),
         ("[[vehicles]]", schema.VehicleConfig),
+        ("[traffic]", schema.TrafficConfig),
+        ("[[traffic.vtypes]]", schema.VehicleTypeConfig),
+        ("[[traffic.flows]]", schema.FlowConfig),
+        ("[[traffic.cars]]", schema.SumoCarConfig),
+        ("[population]", schema.PopulationConfig),
         ("[sumo]", schema.SumoConfig),
     ]
     for title, cls in tables:

@@ -11,6 +11,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+from cosim.catalog import resolve_file
 from cosim.drivers import available_drivers, has_driver
 from cosim.errors import ConfigError
 from cosim.scenario.schema import ScenarioConfig
@@ -62,8 +63,9 @@ def _mark_all(data: dict, origins: dict[str, str], shown: str) -> None:
 
 
 def load_scenario(path: str | Path, overrides: Mapping[str, Any] | None = None) -> ScenarioConfig:
-    """Load, merge (`extends`), validate and cross-check one scenario file."""
-    path = Path(path)
+    """Load, merge (`extends`), validate and cross-check one scenario file (a path, or the
+    name of a bundled scenario: `cosim.catalog`)."""
+    path = resolve_file(path)
     shown = str(path)
     origins: dict[str, str] = {}
     data = _load_raw(path.resolve(), shown, 0, origins)

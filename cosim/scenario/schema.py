@@ -333,12 +333,46 @@ class PopulationConfig:
             raise ValueError("pro: the population has no participant")
 
 
+SumoOutput = Literal["fcd", "tripinfo", "summary", "collisions"]
+SUMO_OPTIONS = frozenset(
+    {  # options that change what SUMO writes or how its own cars behave, never our control
+        "collision.mingap-factor", "collision.check-junctions", "default.speeddev",
+        "time-to-impatience", "ignore-junction-blocker", "max-depart-delay",
+        "fcd-output.acceleration", "fcd-output.max-leader-distance", "fcd-output.attributes",
+        "tripinfo-output.write-unfinished", "device.emissions.probability",
+        "summary-output.period",
+    }
+)  # fmt: skip
+
+
 @dataclass(frozen=True)
 class SumoConfig:
     """SUMO options that a scenario may set."""
 
     gui: bool = spec(False, doc="watch in sumo-gui through traci (needs a display)")
-    fcd_output: bool = spec(False, doc="write SUMO's --fcd-output of each race")
+    gui_delay_ms: float = spec(
+        100.0, doc="with gui: sumo-gui's delay per step (100 = real time; --delay)",
+        unit="ms", ge=0.0, le=10000.0,
+    )  # fmt: skip
+    fcd_output: bool = spec(False, doc="write SUMO's --fcd-output of each race (= 'fcd')")
+    outputs: tuple[SumoOutput, ...] = spec(
+        (), doc="SUMO outputs written per race into OUT/sumo/race_NNNN.<id>.xml: "
+        "'fcd', 'tripinfo', 'summary', 'collisions' (docs/sumo_bridge.md)",
+    )  # fmt: skip
+    options: dict[str, Any] = spec(
+        doc="extra SUMO options, e.g. { 'collision.mingap-factor' = 0 }; only those in "
+        "cosim.scenario.schema.SUMO_OPTIONS", default_factory=_empty,
+    )  # fmt: skip
+
+    def __post_init__(self) -> None:
+        for key, value in self.options.items():
+            if key not in SUMO_OPTIONS:
+                raise ValueError(
+                    f"options: SUMO option {key!r} is not allowed; allowed: "
+                    f"{', '.join(sorted(SUMO_OPTIONS))}"
+                )
+            if not isinstance(value, (str, int, float, bool)):
+                raise ValueError(f"options: {key!r} must be a string, number or boolean")
 
 
 @dataclass(frozen=True)

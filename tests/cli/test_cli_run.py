@@ -48,7 +48,7 @@ def test_run_returns_zero_and_prints_the_lap_table(stage4_run) -> None:
     assert [r[0] for r in rows] == ["1", "2"]
     with (out / "results.csv").open() as fh:
         recs = list(csv.DictReader(fh))
-    for race, row in enumerate(rows):
+    for race, row in enumerate(rows, start=1):  # 1-based in the CSV as in the table
         by = {r["vehicle"]: r for r in recs if int(r["race"]) == race}
         assert row[1] == f"{float(by['blue']['lap_time_s']):.2f}"
         assert row[2] == f"{float(by['red']['lap_time_s']):.2f}"
@@ -67,7 +67,7 @@ def test_results_csv(stage4_run) -> None:
     body = [dict(zip(rows[0], r, strict=True)) for r in rows[1:]]
     assert len(body) == 4  # two rows (blue, red) per race
     assert [(r["race"], r["vehicle"]) for r in body] == [
-        ("0", "blue"), ("0", "red"), ("1", "blue"), ("1", "red")
+        ("1", "blue"), ("1", "red"), ("2", "blue"), ("2", "red")
     ]  # fmt: skip
     for r in body:
         assert r["kind"] == "av" and r["driver"] == "lane_keeping"
@@ -76,7 +76,7 @@ def test_results_csv(stage4_run) -> None:
         assert 55.0 < float(r["lap_time_s"]) < 90.0
         assert r["crashes"] == r["crash_border"] == r["crash_obstacle"] == "0"
         assert len(r["lap_time_s"].split(".")[1]) == 3  # fixed float format
-    for race in ("0", "1"):
+    for race in ("1", "2"):
         pair = [r for r in body if r["race"] == race]
         assert pair[0]["seed"] == pair[1]["seed"]
         assert sum(r["winner"] == "1" for r in pair) == 1

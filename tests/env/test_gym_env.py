@@ -225,24 +225,29 @@ def test_red_as_trainee_with_blue_on_lane_keeping(closer) -> None:
 
 
 def test_one_live_simulation_per_process(closer) -> None:
-    """A second env cannot start SUMO while the first is live (libsumo would silently
-    replace it); the first keeps running."""
+    """libsumo runs one simulation per process: a second env that resets takes it over
+    (the first is closed, never silently replaced) and the first says so when stepped."""
     first = closer(CoopDriveEnv(STAGE1))
     second = closer(CoopDriveEnv(STAGE1))
     first.reset(seed=0)
-    with pytest.raises(SimulationError, match="one simulation per process"):
-        second.reset(seed=0)
-    obs, *_ = first.step(np.zeros(2))
-    assert first.observation_space.contains(obs)
-    first.close()
-    first.close()  # closing twice is safe
+    second.reset(seed=0)
+    with pytest.raises(RuntimeError, match="one simulation per process"):
+        first.step(np.zeros(2))
+    obs, *_ = second.step(np.zeros(2))
+    assert second.observation_space.contains(obs)
+    second.close()
+    second.close()  # closing twice is safe
 
 
 def test_env_recovers_after_a_failed_start(closer) -> None:
-    first = closer(CoopDriveEnv(STAGE1))
+    """A live world that is not an env is never taken over: the env's start fails."""
+    from cosim.scenario.loader import load_scenario
+    from cosim.world import WorldBatch
+
+    first = closer(WorldBatch(load_scenario(STAGE1), 1, agents=("blue",)))
     second = closer(CoopDriveEnv(STAGE1))
-    first.reset(seed=0)
-    with pytest.raises(SimulationError):
+    first.reset(0)
+    with pytest.raises(SimulationError, match="one simulation per process"):
         second.reset(seed=0)
     first.close()
     obs, _ = second.reset(seed=0)  # SUMO is free now

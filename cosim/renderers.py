@@ -1,0 +1,66 @@
+"""Pluggable top-down renderers for the environments' ``render()``.
+
+The drawing lives in `agents/` (pygame, the same code as `coopdrive replay`); `cosim`
+only defines what a renderer is and finds implementations by name through the
+``coopdrive.renderers`` entry point, as it finds drivers, so `cosim` never imports
+`agents`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from importlib import metadata
+from typing import TYPE_CHECKING, Protocol, runtime_checkable
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from cosim.world import WorldBatch
+
+DEFAULT = "pygame"
+
+
+@runtime_checkable
+class EnvRenderer(Protocol):
+    """Draws world `w` of a running batch, following vehicle slot `follow`."""
+
+    def rgb(self, world: WorldBatch, w: int, follow: int) -> np.ndarray:
+        """The frame as an (H, W, 3) uint8 array."""
+
+    def show(self, world: WorldBatch, w: int, follow: int, fps: float) -> None:
+        """Draw the frame into a window and wait to keep `fps` (render_mode "human")."""
+
+    def close(self) -> None:
+        """Release the window and fonts."""
+
+
+RendererFactory = Callable[[tuple[int, int]], EnvRenderer]
+"""Builds a renderer for frames of (width, height) pixels."""
+
+_REGISTRY: dict[str, RendererFactory] = {}
+_PLUGINS_LOADED = False
+
+
+def register_renderer(name: str, factory: RendererFactory) -> None:
+    """Make `factory` available as renderer `name` (the envs use ``pygame``)."""
+    _REGISTRY[name] = factory
+
+
+def _load_plugins() -> None:
+    global _PLUGINS_LOADED
+    if _PLUGINS_LOADED:
+        return
+    _PLUGINS_LOADED = True
+    for ep in metadata.entry_points(group="coopdrive.renderers"):
+        ep.load()()
+
+
+def make_renderer(size: tuple[int, int], name: str = DEFAULT) -> EnvRenderer:
+    """A renderer registered as `name`; RuntimeError if none is installed."""
+    _load_plugins()
+    if name not in _REGISTRY:
+        raise RuntimeError(
+            f"no renderer {name!r} is registered (install coopdrive with its agents package); "
+            f"registered: {', '.join(sorted(_REGISTRY)) or 'none'}"
+        )
+    return _REGISTRY[name](size)

@@ -1,0 +1,104 @@
+"""Named scenarios, `coopdrive scenarios`, SUMO outputs and options, provenance,
+--ship outside a checkout, --delay, -q (issue 14)."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+from pathlib import Path
+
+from conftest import NO_JITTER, STAGE1, write_scenario
+
+from agents.cli import main
+from cosim.catalog import bundled, is_source_checkout, resolve_file
+
+
+def test_bundled_names_resolve_from_any_folder(tmp_path, monkeypatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    found = resolve_file("stage4_bidirectional")
+    assert found.is_file() and found.name == "stage4_bidirectional.toml"
+    assert resolve_file("beyond/four_avs_two_pairs").is_file()
+    assert resolve_file("scenarios/stage1_blue_solo.toml").is_file()  # the README's form
+    assert resolve_file("nosuch") == Path("nosuch")
+    assert {"stage1_blue_solo", "training/stage1_train"} <= set(bundled())
+
+
+def test_scenarios_command_lists_the_bundled_files(capsys) -> None:
+    assert main(["scenarios"]) == 0
+    out = capsys.readouterr().out
+    assert "stage4_bidirectional" in out and "sharing and caring" in out
+    assert "base_urban_track" not in out  # not a scenario by itself
+    assert "matrices/paper" in out
+
+
+def test_check_by_name_and_unknown_name(tmp_path, monkeypatch, capsys) -> None:
+    monkeypatch.chdir(tmp_path)
+    assert main(["check", "stage4_bidirectional"]) == 0
+    assert "stage4_bidirectional" in capsys.readouterr().out
+    assert main(["check", "nosuch_scenario"]) == 2
+    assert "nosuch_scenario: file not found" in capsys.readouterr().err
+
+
+def test_ship_refused_outside_a_checkout(tmp_path, monkeypatch, capsys) -> None:
+    import agents.policy_io
+
+    assert is_source_checkout(agents.policy_io.MODELS_DIR)
+    fake = tmp_path / "site-packages" / "agents" / "models"
+    fake.mkdir(parents=True)
+    monkeypatch.setattr(agents.policy_io, "MODELS_DIR", fake)
+    assert main(["train", "curriculum", "--ship", "--out", str(tmp_path / "t")]) == 2
+    err = capsys.readouterr().err
+    assert "--ship" in err and "installed package" in err
+    assert not (tmp_path / "t").exists()
+
+
+def test_delay_needs_gui_and_quiet_flag(capsys) -> None:
+    assert main(["run", "stage1_blue_solo", "--delay", "50"]) == 2
+    assert "--delay: only applies with --gui" in capsys.readouterr().err
+    assert main(["-q", "scenarios"]) == 0
+    assert main(["--version"]) == 0
+    assert "coopdrive" in capsys.readouterr().out
+
+
+def test_bad_sumo_option_is_refused(tmp_path, capsys) -> None:
+    path = write_scenario(tmp_path, STAGE1, '[sumo]\noptions = { "remote-port" = 1 }\n')
+    assert main(["check", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert "[sumo].options" in err and "'remote-port' is not allowed" in err
+    path = write_scenario(tmp_path, STAGE1, '[sumo]\noutputs = ["netstate"]\n', "b.toml")
+    assert main(["check", str(path)]) == 2
+    assert "[sumo].outputs" in capsys.readouterr().err
+
+
+def test_sumo_outputs_provenance_and_one_based_races(tmp_path, capsys) -> None:
+    body = (
+        NO_JITTER
+        + '[sumo]\noutputs = ["fcd", "tripinfo", "summary", "collisions"]\n'
+        + 'options = { "tripinfo-output.write-unfinished" = true }\n'
+    )
+    scenario = write_scenario(tmp_path, STAGE1, body)
+    out = tmp_path / "out"
+    rc = main(["run", str(scenario), "--laps", "1", "--out", str(out), "--quiet", "--no-record"])
+    assert rc == 0, capsys.readouterr().err
+    for output in ("fcd", "tripinfo", "summary", "collisions"):
+        text = (out / "sumo" / f"race_0001.{output}.xml").read_text()
+        assert text.rstrip().endswith(">"), output
+    assert 'id="w0_blue"' in (out / "sumo" / "race_0001.fcd.xml").read_text()
+    with (out / "results.csv").open() as fh:
+        assert [r["race"] for r in csv.DictReader(fh)] == ["1"]
+    doc = json.loads((out / "results.json").read_text())
+    prov = doc["meta"]["provenance"]
+    assert prov["coopdrive"] and prov["versions"]["libsumo"] == "1.28.0"
+    assert prov["versions"]["torch"] and prov["versions"]["stable-baselines3"]
+    assert prov["scenario_sha256"].startswith("sha256:") and len(prov["commit"]) == 40
+    assert doc["races"][0]["race"] == 1 and doc["races"][0]["records"][0]["race"] == 1
+
+
+def test_shipped_manifests_name_no_machine_paths() -> None:
+    from agents.policy_io import shipped_models
+
+    for name, path in shipped_models().items():
+        text = path.with_name("manifest.json").read_text()
+        for root in ("/work/", "/tmp/", "/home/", os.path.expanduser("~") + "/"):
+            assert f'"{root}' not in text, (name, root)
