@@ -1,8 +1,9 @@
 """Per-lap results: the console table, CSV and JSON files, and the run summary.
 
 Race numbers in the files are 1-based, as in the table and ``replay --race N``
-(`RaceResult.race` stays the 0-based index). Files are written deterministically (fixed column order, fixed float formatting, no
-timestamps in the CSV), so the same scenario, laps and seed give a byte-identical CSV.
+(`RaceResult.race` stays the 0-based index). Files are written deterministically
+(fixed column order, fixed float formatting, no timestamps in the CSV), so the same
+scenario, laps and seed give a byte-identical CSV.
 Writes go to a temporary file first and are renamed into place (nothing half-written).
 """
 

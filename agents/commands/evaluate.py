@@ -70,13 +70,16 @@ def evaluate_command(args: argparse.Namespace) -> int:
     if out.exists() and not out.is_dir():
         raise ConfigError("command line", "--out", f"{out} exists and is not a folder")
 
+    from agents.provenance import provenance
+
     out.mkdir(parents=True, exist_ok=True)
     lock = lock_folder(out)
     store = ResultStore(out / "results.jsonl")
     try:
         done = store.load()  # first: a broken results file changes nothing
+        prov = provenance(matrix.file)
         doc = {"name": matrix.name, "description": matrix.description, "file": str(matrix.file),
-               "cells": [c.to_json() for c in matrix.cells]}  # fmt: skip
+               "provenance": prov, "cells": [c.to_json() for c in matrix.cells]}  # fmt: skip
         atomic_write_text(out / "matrix.json", json.dumps(doc, indent=1) + "\n")
         tasks = all_tasks(matrix)
         todo = [t for t in tasks if t not in done]
@@ -100,7 +103,7 @@ def evaluate_command(args: argparse.Namespace) -> int:
 
             run_local(todo, cells, workers, str(out), on_row)
         bar.close()
-        summary = summarise_cells(matrix, store.rows)
+        summary = summarise_cells(matrix, store.rows) | {"provenance": prov}
         atomic_write_text(out / "summary.json", json.dumps(summary, indent=1) + "\n")
     finally:
         store.close()

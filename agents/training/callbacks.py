@@ -1,5 +1,9 @@
 """The stage callback: episode CSV, periodic evaluation and promotion, checkpoints, stop.
 
+TensorBoard gets, besides SB3's scalars, each reward term's episode sum
+(``reward_terms/<term>``), crashes per episode and the evaluations (``eval/crash_free``,
+``eval/mean_lap_time_s``, ...).
+
 One SB3 callback does the per-step bookkeeping of a stage so that its order is plain:
 log finished episodes; every `eval_every_steps` export the policy, evaluate it in the
 evaluator process and promote (stop the stage) when the criterion holds; every
@@ -19,6 +23,18 @@ from stable_baselines3.common.callbacks import BaseCallback
 from cosim.rewards import TERMS
 
 EPISODE_COLUMNS = ["stage", "timesteps", "reward", "length", "status", "crashes", *TERMS]
+
+
+def log_evaluation(model: Any, result: dict[str, Any]) -> None:
+    """The evaluation's numbers as TensorBoard scalars (``eval/...``) at the model's step
+    (from the first PPO update on: before learn() the model has no logger)."""
+    if getattr(model, "_logger", None) is None:
+        return
+    for key in ("crash_free", "crashed_laps", "finished", "accidents", "mean_lap_time_s"):
+        value = result.get(key)
+        if isinstance(value, int | float):
+            model.logger.record(f"eval/{key}", float(value))
+    model.logger.dump(model.num_timesteps)
 
 
 def save_atomic(model: Any, path: Path) -> None:
@@ -76,6 +92,9 @@ class StageCallback(BaseCallback):
             if ep is None:
                 continue
             terms = info.get("episode_reward_terms", {})
+            for t in TERMS:  # TensorBoard: each reward term's episode sum (mean per rollout)
+                self.logger.record_mean(f"reward_terms/{t}", float(terms.get(t, 0.0)))
+            self.logger.record_mean("episode/crashes", float(info.get("crashes", 0)))
             self._writer.writerow(
                 [
                     self.stage,

@@ -23,7 +23,7 @@ from tqdm import tqdm
 
 from agents.policy_io import PolicyWeights, load_policy, save_policy
 from agents.provenance import provenance, relative_path
-from agents.training.callbacks import StageCallback, save_atomic
+from agents.training.callbacks import StageCallback, log_evaluation, save_atomic
 from agents.training.config import CurriculumConfig, StageConfig
 from agents.training.evaluation import Evaluator, with_policies
 from agents.training.imitation import run_dagger
@@ -247,6 +247,7 @@ class CurriculumRunner:
                     ]
                 )
             state["last_eval_steps"] = steps
+            log_evaluation(model, res)
             best = state.get("best")
             better = (
                 best is None

@@ -71,7 +71,9 @@ def test_every_stage_runs_from_the_previous_weights(trained: Path) -> None:
         assert m["eval_scenario"] == f"scenarios/{stage.eval_scenario.name}"  # repo-relative
         assert set(m["partners"]) == set(stage.partners)
         for vehicle, source in stage.partners.items():  # the frozen partner: an earlier stage
-            assert m["partners"][vehicle] == str(trained / source / "policy.npz")
+            assert m["partners"][vehicle] == f"../{source}/policy.npz"  # relative, no machine path
+        prov = m["provenance"]
+        assert prov["versions"]["stable-baselines3"] and prov["scenario_sha256"][:6] == "sha256"
         w = load_policy(sdir / "policy.npz")
         assert w.obs_dim == 37 and len(w.pi) == 4
         rows = (sdir / "episodes.csv").read_text().splitlines()
@@ -79,6 +81,15 @@ def test_every_stage_runs_from_the_previous_weights(trained: Path) -> None:
         assert (sdir / "evals.csv").exists() and (sdir / "final.zip").exists()
     # stage 2 started from stage 1's weights: imitation moved them, but not from scratch
     assert (trained / "tensorboard").is_dir()
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    tags: set[str] = set()
+    for events in (trained / "tensorboard").rglob("events.out.tfevents.*"):
+        acc = EventAccumulator(str(events))
+        acc.Reload()
+        tags |= set(acc.Tags()["scalars"])
+    assert {"eval/crash_free", "eval/mean_lap_time_s", "episode/crashes"} <= tags
+    assert any(t.startswith("reward_terms/") for t in tags)
 
 
 @pytest.mark.slow

@@ -97,10 +97,10 @@ def test_bad_files_are_refused_clearly(tmp_path) -> None:
     bad_zip = tmp_path / "x.zip"
     with zipfile.ZipFile(bad_zip, "w") as zf:
         zf.writestr("data", "{}")
-    with pytest.raises(PolicyFileError, match="no policy.pth"):
+    with pytest.raises(PolicyFileError, match=r"no policy\.pth"):
         load_actor(bad_zip)
     (tmp_path / "x.pkl").write_bytes(b"\x80\x04N.")
-    with pytest.raises(PolicyFileError, match="unknown policy file type '.pkl'"):
+    with pytest.raises(PolicyFileError, match=r"unknown policy file type '\.pkl'"):
         load_actor(tmp_path / "x.pkl")
     (tmp_path / "x.onnx").write_bytes(b"not onnx")
     pytest.importorskip("onnxruntime")

@@ -1,0 +1,44 @@
+"""A scenario of your own: start from a bundled one, change what you need, race it.
+
+    python examples/custom_scenario.py [LAPS]   # default 1
+
+Writes my_scenario.toml here (it `extends` the bundled stage-2 race by its installed
+path), validates it, and runs the races with the scripted lane-keeping drivers.
+"""
+
+import sys
+from pathlib import Path
+
+from agents.races import run_races
+from agents.results_io import lap_table
+from cosim.catalog import resolve_file
+from cosim.scenario.loader import load_scenario
+
+laps = int(sys.argv[1]) if len(sys.argv) > 1 else 1
+base = resolve_file("stage2_two_avs_no_v2v").resolve()
+Path("my_scenario.toml").write_text(f'''
+extends = "{base.as_posix()}"
+name = "my_scenario"
+description = "two scripted AVs, a lossy radio, a SUMO car ahead"
+
+[v2v]
+topology = "bidirectional"
+loss_prob = 0.3
+
+[[vehicles]]
+name = "blue"
+lane = "right"
+driver = "lane_keeping"
+
+[[vehicles]]
+name = "red"
+lane = "left"
+driver = "lane_keeping"
+
+[sumo]
+outputs = ["tripinfo"]
+''')
+cfg = load_scenario("my_scenario.toml")
+print(f"{cfg.name}: {cfg.description}")
+results = run_races(cfg, laps, seed=0)
+print(lap_table(results))
