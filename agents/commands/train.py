@@ -28,8 +28,10 @@ class _StopFlag:
 
 def ship(out: Path, names: list[str]) -> list[Path]:
     """Copy the stages' policy.npz, manifest.json and training logs (episodes.csv,
-    evals.csv: the training curves) into agents/models/<stage>/."""
-    from agents.policy_io import MODELS_DIR
+    evals.csv: the training curves) into agents/models/<stage>/, and write the policy as
+    an SB3 zip beside them (policy.zip, for PPO.load)."""
+    from agents.policy_formats import save_sb3
+    from agents.policy_io import MODELS_DIR, load_policy
 
     shipped = []
     for name in names:
@@ -38,6 +40,7 @@ def ship(out: Path, names: list[str]) -> list[Path]:
         dst.mkdir(parents=True, exist_ok=True)
         for f in ("policy.npz", "manifest.json", "episodes.csv", "evals.csv"):
             shutil.copyfile(src / f, dst / f)
+        save_sb3(load_policy(dst / "policy.npz"), dst / "policy.zip", {"model": name})
         shipped.append(dst)
     return shipped
 

@@ -102,3 +102,24 @@ def test_shipped_manifests_name_no_machine_paths() -> None:
         text = path.with_name("manifest.json").read_text()
         for root in ("/work/", "/tmp/", "/home/", os.path.expanduser("~") + "/"):
             assert f'"{root}' not in text, (name, root)
+
+
+def test_ship_writes_the_sb3_zip_too(tmp_path, monkeypatch) -> None:
+    import shutil
+
+    import agents.policy_io
+    from agents.commands.train import ship
+    from agents.policy_formats import load_weights
+
+    src = agents.policy_io.shipped_models()["stage1"].parent
+    run = tmp_path / "run" / "stage1"
+    run.mkdir(parents=True)
+    for f in ("policy.npz", "manifest.json", "episodes.csv", "evals.csv"):
+        shutil.copyfile(src / f, run / f)
+    monkeypatch.setattr(agents.policy_io, "MODELS_DIR", tmp_path / "models")
+    (dst,) = ship(tmp_path / "run", ["stage1"])
+    zipped = load_weights(dst / "policy.zip")
+    assert all(
+        (a == c).all() for (a, _), (c, _) in zip(zipped.pi, load_weights(dst / "policy.npz").pi,
+                                                 strict=True)
+    )  # fmt: skip
