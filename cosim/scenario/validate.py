@@ -157,6 +157,17 @@ def _check_bounds(value: float, meta: Mapping[str, Any], ctx: Context, path: str
             raise ctx.fail(path, f"must be {words} {_num(bound)}{unit}, got {_num(value)}")
 
 
+def _bundled_file(value: str) -> Path | None:
+    """A bundled network (``urban_track``) or scenario (``stage4_bidirectional``) by name."""
+    from cosim.catalog import resolve_file, resolve_network
+
+    net = resolve_network(value)
+    if net is not None:
+        return net.resolve()
+    found = resolve_file(value)
+    return found.resolve() if found.is_file() else None
+
+
 def convert(tp: Any, value: Any, ctx: Context, path: str, meta: Mapping[str, Any]) -> Any:
     """Check `value` against the annotation `tp` and return it in its frozen form."""
     origin = typing.get_origin(tp)
@@ -237,6 +248,9 @@ def convert(tp: Any, value: Any, ctx: Context, path: str, meta: Mapping[str, Any
         base = Path(origin).resolve().parent if origin != ctx.file else ctx.base_dir
         resolved = (base / value).resolve()
         if not resolved.exists():
+            found = _bundled_file(value)  # a bundled network or scenario by name
+            if found is not None:
+                return found
             raise ctx.fail(path, f"file not found: {value} (looked for {resolved})")
         return resolved
     raise TypeError(f"validator does not know the annotation {tp!r} at {path}")

@@ -123,3 +123,16 @@ def test_ship_writes_the_sb3_zip_too(tmp_path, monkeypatch) -> None:
         (a == c).all() for (a, _), (c, _) in zip(zipped.pi, load_weights(dst / "policy.npz").pi,
                                                  strict=True)
     )  # fmt: skip
+
+
+def test_networks_and_matrix_scenarios_by_name(tmp_path, capsys) -> None:
+    path = write_scenario(tmp_path, STAGE1, '[track]\nnet = "urban_track"\n')
+    assert main(["check", str(path)]) == 0
+    assert "urban_track.net.xml" in capsys.readouterr().out
+    matrix = tmp_path / "m.toml"
+    matrix.write_text('name = "m"\nraces = 1\nseeds = [0]\n[[cells]]\nlabel = "a"\n'
+                      'scenario = "stage1_blue_solo"\n')  # fmt: skip
+    from agents.evaluation.matrix import load_matrix
+
+    (cell,) = load_matrix(matrix).cells
+    assert cell.scenario.endswith("stage1_blue_solo.toml")
