@@ -196,7 +196,8 @@ def drive_command(args: argparse.Namespace) -> int:
     try:
         run_races(
             cfg, args.laps, seed, fcd_dir=out / "fcd" if cfg.sumo.fcd_output else None,
-            on_race=finished, record_rays=True, on_step=window.on_step,
+            outputs_dir=out / "sumo" if cfg.sumo.outputs else None, on_race=finished,
+            record_rays=True, on_step=window.on_step,
         )  # fmt: skip
     except (_QuitRequestedError, KeyboardInterrupt):
         quit_early = True

@@ -232,7 +232,7 @@ def figure5(out: Path, matrix_file: Path, rs: ResultSet) -> tuple[Path | None, s
     lap_a = next(r.lap_time_s for r in ares.records if r.vehicle == av)
     note = (
         f"Best human: participant {best.number} ({best.skill}), fastest clean lap "
-        f"{rec['lap_time_s']:.2f} s (race {race.race}, seed {race.seed}); the AV "
+        f"{rec['lap_time_s']:.2f} s (race {race.race + 1}, seed {race.seed}); the AV "
         f"(`stage1_blue_solo`, {av}) raced on the same start and obstacle layout: "
         + (f"{lap_a:.2f} s." if lap_a is not None else "did not finish.")
     )

@@ -169,7 +169,9 @@ def lap_table(
         crash = _crash_text(rec)
         pl = paper_laps[i - 1] if i <= len(paper_laps) else None
         pc = "no" if pl is not None else DASH
-        csv_rows.append([str(i), rec.get("seed"), rec.get("race"), t, int(rec["crashes"]), pl])
+        race_no = rec.get("race")  # 0-based index in results.jsonl, 1-based for people
+        race_no = race_no + 1 if isinstance(race_no, int) else race_no
+        csv_rows.append([str(i), rec.get("seed"), race_no, t, int(rec["crashes"]), pl])
         if i <= first:
             rows.append([f"lap {i}", fmt_s(t) if t is not None else "DNF", crash, fmt_s(pl), pc])
     times = [float(x["lap_time_s"]) for x in recs if x.get("lap_time_s") is not None]
