@@ -2,11 +2,13 @@
 
 Registered as renderer ``pygame`` in `cosim.renderers` (entry point
 ``coopdrive.renderers``). ``rgb`` draws off-screen (no display needed, for
-``render_mode="rgb_array"`` and Gymnasium's RecordVideo); ``show`` opens a window.
+``render_mode="rgb_array"`` and Gymnasium's RecordVideo); ``show`` opens a window
+(without a display it draws off-screen, so ``render_mode="human"`` still runs headless).
 """
 
 from __future__ import annotations
 
+import os
 import time
 from typing import TYPE_CHECKING
 
@@ -56,6 +58,9 @@ class PygameEnvRenderer:
         import pygame
 
         if self._screen is None:
+            shown = ("DISPLAY", "WAYLAND_DISPLAY", "SDL_VIDEODRIVER")
+            if not any(os.environ.get(k) for k in shown):
+                os.environ["SDL_VIDEODRIVER"] = "offscreen"  # headless (CI, check_env): no window
             pygame.display.init()
             self._screen = pygame.display.set_mode(self.size)
             pygame.display.set_caption(f"coopdrive - {world.cfg.name}")
