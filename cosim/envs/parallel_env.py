@@ -22,12 +22,27 @@ from cosim.world import WorldBatch
 class CoopDriveParallelEnv(ParallelEnv):
     """All AVs act at once; observations, rewards and flags are dicts by vehicle name."""
 
-    metadata = {"name": "coopdrive_v0", "render_modes": [], "is_parallelizable": True}
+    metadata = {
+        "name": "coopdrive_v0",
+        "render_modes": ["human", "rgb_array"],
+        "render_fps": 10,
+        "is_parallelizable": True,
+    }
 
-    def __init__(self, scenario: str | Path | ScenarioConfig, render_mode: str | None = None):
+    def __init__(
+        self,
+        scenario: str | Path | ScenarioConfig,
+        render_mode: str | None = None,
+        render_size: tuple[int, int] = (640, 480),
+    ):
         cfg = as_config(scenario)
-        if render_mode is not None:
-            raise ValueError("rendering is not supported by this env; use `coopdrive replay`")
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(
+                f"render_mode {render_mode!r} is not supported; use one of "
+                f"{self.metadata['render_modes']} or None"
+            )
+        self._render_size = (int(render_size[0]), int(render_size[1]))
+        self._renderer = None
         self.cfg = cfg
         self.render_mode = render_mode
         self.possible_agents = [v.name for v in cfg.vehicles if v.kind == "av"]
@@ -58,6 +73,8 @@ class CoopDriveParallelEnv(ParallelEnv):
         self.agents = list(self.possible_agents)
         observations = {a: obs[0, self._slot[a]].copy() for a in self.agents}
         infos = {a: vehicle_info(self.world, 0, self._slot[a]) for a in self.agents}
+        if self.render_mode == "human":
+            self.render()
         return observations, infos
 
     def step(self, actions: dict[str, Any]):
@@ -82,12 +99,29 @@ class CoopDriveParallelEnv(ParallelEnv):
             trunc[a] = bool(res.truncated[0]) and not term[a]
             infos[a] = vehicle_info(self.world, 0, v, res)
         self.agents = [a for a in live if not (term[a] or trunc[a])]
+        if self.render_mode == "human":
+            self.render()
         return obs, rew, term, trunc, infos
 
-    def render(self) -> None:
-        """No on-line rendering; replays are drawn by `coopdrive replay`."""
+    def render(self):
+        """The top-down frame following the first agent (the replay's drawing): an
+        (H, W, 3) uint8 array for ``rgb_array``; ``human`` draws it into a window."""
+        if self.render_mode is None:
+            return None
+        if self._renderer is None:
+            from cosim.renderers import make_renderer
+
+            self._renderer = make_renderer(self._render_size)
+        follow = self._slot[self.possible_agents[0]]
+        if self.render_mode == "rgb_array":
+            return self._renderer.rgb(self.world, 0, follow)
+        fps = round(1.0 / self.cfg.physics.control_dt_s)
+        self._renderer.show(self.world, 0, follow, fps)
         return None
 
     def close(self) -> None:
-        """Close SUMO; safe to call twice."""
+        """Close SUMO and any window; safe to call twice."""
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
         self.world.close()

@@ -101,3 +101,14 @@ def test_record_video_writes_a_video(tmp_path, closer) -> None:
     env.close()
     videos = list((tmp_path / "videos").glob("*.mp4"))
     assert len(videos) == 1 and videos[0].stat().st_size > 1000
+
+
+def test_parallel_env_renders_rgb_array(closer) -> None:
+    from conftest import STAGE4
+
+    from cosim.envs.parallel_env import CoopDriveParallelEnv
+
+    env = closer(CoopDriveParallelEnv(STAGE4, render_mode="rgb_array", render_size=(200, 150)))
+    env.reset(seed=0)
+    frame = env.render()
+    assert frame.shape == (150, 200, 3) and frame.dtype == np.uint8 and frame.std() > 0
