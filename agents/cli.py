@@ -240,6 +240,8 @@ def _cmd_models(args: argparse.Namespace) -> int:
             f"{m.get('wall_time_s', '?')} s, commit {str(m.get('commit', '?'))[:10]}, "
             f"eval {crash_free_s} crash-free of {ev.get('laps', '?')} laps, mean lap {lap_s}"
         )
+        if path.with_name("policy.zip").is_file():
+            print(f"{'':16s} files: {path} (.npz), {path.with_name('policy.zip')} (PPO.load)")
     return EXIT_OK
 
 
