@@ -309,8 +309,12 @@ def reproduce_command(args: argparse.Namespace) -> int:
     wall = time.perf_counter() - t0
     rs = load_results(out)
     inp = ReportInputs(notes=plan.notes)
+    from agents.provenance import package_version, versions
+
     inp.settings = [
         ("commit", git_commit()),
+        ("coopdrive", package_version()),
+        ("versions", ", ".join(f"{k} {v}" for k, v in versions().items() if v)),
         ("command", f"`{command_line(args)}`"),
         ("matrices", ", ".join(str(_rel(f)) for f in files)),
         ("resolved matrix", f"[{RESOLVED}]({RESOLVED}) (`coopdrive evaluate` input)"),
