@@ -4,6 +4,7 @@ and a recording of every race for `coopdrive replay`."""
 from __future__ import annotations
 
 import argparse
+import logging
 import os
 import subprocess
 import sys
@@ -189,6 +190,9 @@ def run_command(args: argparse.Namespace) -> int:
     total = laps * groups
     what = f"{laps} races x {groups} participants" if cfg.population else f"{laps} races"
     print(f"{cfg.name}: {cfg.description} - {what}, seed {seed}", file=sys.stderr)
+    log = logging.getLogger("coopdrive")  # -v shows these
+    log.info("scenario file %s, output folder %s", cfg.file, out)
+    log.info("SUMO options %s, outputs %s", dict(cfg.sumo.options), list(cfg.sumo.outputs))
     colours = vehicle_colours(list(cfg.vehicle_names), {v.name: v.color for v in cfg.vehicles})
     record = not args.no_record
     save = replay_saver(out, cfg, probe, colours)
