@@ -88,7 +88,7 @@ def test_every_stage_runs_from_the_previous_weights(trained: Path) -> None:
         acc = EventAccumulator(str(events))
         acc.Reload()
         tags |= set(acc.Tags()["scalars"])
-    assert {"eval/crash_free", "eval/mean_lap_time_s", "episode/crashes"} <= tags
+    assert {"eval/crash_free", "eval/accidents", "episode/crashes"} <= tags  # lap: if finished
     assert any(t.startswith("reward_terms/") for t in tags)
 
 
