@@ -136,3 +136,22 @@ def test_networks_and_matrix_scenarios_by_name(tmp_path, capsys) -> None:
 
     (cell,) = load_matrix(matrix).cells
     assert cell.scenario.endswith("stage1_blue_solo.toml")
+
+
+def test_sumo_args_and_gui_delay() -> None:
+    from dataclasses import replace
+
+    from agents.commands.run import with_gui_delay
+    from cosim.scenario.loader import load_scenario
+    from cosim.sumo_outputs import output_args, sumo_option_args
+
+    cfg = load_scenario(STAGE1)
+    assert sumo_option_args(cfg.sumo) == ()  # plain SUMO never gets --delay
+    assert sumo_option_args(cfg.sumo, gui=True) == ("--delay", "100.0")  # real time
+    slow = with_gui_delay(cfg, 250.0, gui=True)
+    assert sumo_option_args(slow.sumo, gui=True) == ("--delay", "250.0")
+    sumo = replace(cfg.sumo, outputs=("tripinfo", "fcd"), options={"default.speeddev": 0.0})
+    assert sumo_option_args(sumo) == ("--default.speeddev", "0.0")
+    args = output_args(sumo, Path("o"), 3)
+    assert args == ("--tripinfo-output", "o/race_0003.tripinfo.xml",
+                    "--fcd-output", "o/race_0003.fcd.xml")  # fmt: skip

@@ -112,3 +112,30 @@ def test_parallel_env_renders_rgb_array(closer) -> None:
     env.reset(seed=0)
     frame = env.render()
     assert frame.shape == (150, 200, 3) and frame.dtype == np.uint8 and frame.std() > 0
+
+
+def test_dummy_vec_env_with_two_envs_says_what_to_use_instead() -> None:
+    from stable_baselines3.common.env_util import make_vec_env
+
+    venv = make_vec_env("coopdrive/Stage1-v0", n_envs=2, seed=0)  # DummyVecEnv
+    try:
+        with pytest.raises(RuntimeError, match="SubprocVecEnv"):
+            venv.reset()
+            venv.step(np.zeros((2, 2), dtype=np.float32))
+    finally:
+        venv.close()
+
+
+@pytest.mark.slow
+def test_subproc_vec_env_by_id() -> None:
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import SubprocVecEnv
+
+    venv = make_vec_env("coopdrive:coopdrive/Stage1-v0", n_envs=2, seed=0,
+                        vec_env_cls=SubprocVecEnv)  # fmt: skip
+    try:
+        venv.reset()
+        obs, rewards, _, _ = venv.step(np.zeros((2, 2), dtype=np.float32))
+        assert obs.shape == (2, 37) and np.isfinite(rewards).all()
+    finally:
+        venv.close()
