@@ -20,9 +20,11 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
+from gymnasium.envs.registration import EnvSpec
 
 from cosim.drivers import AGENT
 from cosim.envs.common import action_space, as_config, observation_space, vehicle_info
+from cosim.envs.registration import ENTRY_POINT, GENERIC_ID
 from cosim.scenario.schema import ScenarioConfig
 from cosim.world import WorldBatch
 
@@ -82,6 +84,12 @@ class CoopDriveEnv(gym.Env):
         self._render_size = (int(render_size[0]), int(render_size[1]))
         self._renderer = None
         self.metadata = dict(self.metadata, render_fps=round(1.0 / cfg.physics.control_dt_s))
+        if not isinstance(scenario, ScenarioConfig):  # gym.make replaces it with its own
+            self.spec = EnvSpec(
+                id=GENERIC_ID,
+                entry_point=ENTRY_POINT,
+                kwargs={"scenario": str(scenario), "trainee": trainee, "render_mode": render_mode},
+            )
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         """Start a new race; returns (observation, info)."""

@@ -139,3 +139,19 @@ def test_subproc_vec_env_by_id() -> None:
         assert obs.shape == (2, 37) and np.isfinite(rewards).all()
     finally:
         venv.close()
+
+
+def test_direct_construction_has_a_spec_too(closer) -> None:
+    """An env built by its class (a path or a name) carries a spec, so check_env is
+    clean without gym.make as well; a ScenarioConfig object gets none (no file to name)."""
+    from gymnasium.utils.env_checker import check_env
+
+    from cosim.scenario.loader import load_scenario
+
+    env = closer(CoopDriveEnv(STAGE1, trainee="blue"))
+    assert env.spec.id == "coopdrive/Scenario-v0" and env.spec.kwargs["scenario"] == str(STAGE1)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(env)
+    env.close()
+    assert closer(CoopDriveEnv(load_scenario(STAGE1))).spec is None
