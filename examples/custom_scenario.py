@@ -19,7 +19,7 @@ base = resolve_file("stage2_two_avs_no_v2v").resolve()
 Path("my_scenario.toml").write_text(f'''
 extends = "{base.as_posix()}"
 name = "my_scenario"
-description = "two scripted AVs, a lossy radio, a SUMO car ahead"
+description = "two scripted AVs, two-way V2V over a lossy radio, SUMO tripinfo output"
 
 [v2v]
 topology = "bidirectional"

@@ -58,7 +58,9 @@ def export_command(args: argparse.Namespace) -> int:
     except PolicyFileError as err:
         raise ConfigError(str(src), "", str(err)) from None
     manifest = read_manifest(src) if src.suffix == ".npz" else {}
-    meta = {"model": args.model, "obs_dim": weights.obs_dim}
+    from agents.provenance import package_version
+
+    meta = {"model": args.model, "obs_dim": weights.obs_dim, "coopdrive": package_version()}
     if manifest.get("name"):
         meta["trainee"] = manifest.get("trainee")
     export(weights, args.format, out, meta)
