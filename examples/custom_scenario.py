@@ -3,7 +3,8 @@
     python examples/custom_scenario.py [LAPS]   # default 1
 
 Writes my_scenario.toml here (it `extends` the bundled stage-2 race by its installed
-path), validates it, and runs the races with the scripted lane-keeping drivers.
+path), validates it, and runs the races with the scripted lane-keeping drivers; SUMO
+writes its trip info of each race into sumo_out/.
 """
 
 import sys
@@ -40,5 +41,6 @@ outputs = ["tripinfo"]
 ''')
 cfg = load_scenario("my_scenario.toml")
 print(f"{cfg.name}: {cfg.description}")
-results = run_races(cfg, laps, seed=0)
+results = run_races(cfg, laps, seed=0, outputs_dir=Path("sumo_out"))
 print(lap_table(results))
+print("SUMO's trip info:", ", ".join(sorted(str(p) for p in Path("sumo_out").glob("*.xml"))))
