@@ -134,6 +134,10 @@ def _parser() -> argparse.ArgumentParser:
     add_reproduce(sub)
     add_plot_training(sub)
 
+    from agents.commands.net import add_parser as add_net
+
+    add_net(sub)
+
     check = sub.add_parser("check", help="validate a scenario file and say what it sets up")
     check.add_argument("scenario", help="scenario file (TOML)")
     check.set_defaults(func=_cmd_check)

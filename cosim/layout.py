@@ -4,6 +4,10 @@ A layout is the list of boxes (lane, arc length of the centre). Positions are dr
 a 1 m grid so that layouts can be compared exactly: the held-out set is a fixed list of
 layouts drawn from `HELDOUT_SEED`, and a training draw that lands on a held-out layout
 is drawn again, so training never sees a held-out layout.
+
+With ``placement = "course"`` the positions come from `Slots` (the course between the
+start area and the finish, less the junctions of each lane; see `cosim.obstacle_slots`),
+so every drawn box can be put on a SUMO edge.
 """
 
 from __future__ import annotations
@@ -35,11 +39,64 @@ class ObstacleBox:
 Layout = tuple[ObstacleBox, ...]
 
 
+@dataclass(frozen=True)
+class Slots:
+    """Where boxes may go on a course: s in [lo_m, hi_m] minus each lane's blocked spans."""
+
+    lo_m: float
+    hi_m: float
+    blocked_m: tuple[tuple[tuple[float, float], ...], ...]  # per lane: (start, end) spans [m]
+
+    def lane_slots(self, lane: int) -> np.ndarray:
+        """The 1 m grid positions open on `lane`."""
+        grid = np.arange(np.ceil(self.lo_m / _GRID_M), np.floor(self.hi_m / _GRID_M) + 1) * _GRID_M
+        ok = np.ones(len(grid), dtype=bool)
+        for a, b in self.blocked_m[lane]:
+            ok &= ~((grid >= a) & (grid <= b))
+        return grid[ok]
+
+
 def _key(layout: Layout) -> tuple[tuple[int, int], ...]:
     return tuple(sorted((b.lane, round(b.s_m / _GRID_M)) for b in layout))
 
 
-def _draw(cfg: ObstacleConfig, rng: np.random.Generator, file: str) -> Layout:
+def _draw_on_slots(
+    cfg: ObstacleConfig, rng: np.random.Generator, file: str, slots: Slots
+) -> Layout:
+    """A layout on `slots`: count..max_count boxes, lanes first, then open positions."""
+    lanes = (0, 1) if cfg.lanes == "any" else (LANE_INDEX[cfg.lanes],)
+    open_s = {ln: slots.lane_slots(ln) for ln in lanes}
+    top = cfg.count if cfg.max_count is None else cfg.max_count
+    for _ in range(_MAX_TRIES):
+        n = int(rng.integers(cfg.count, top + 1))
+        if n == 0:
+            return ()
+        lane = rng.choice(lanes, size=n)
+        if any(len(open_s[int(ln)]) == 0 for ln in lane):
+            continue
+        s = np.array([rng.choice(open_s[int(ln)]) for ln in lane])
+        order = np.argsort(s, kind="stable")
+        s, lane = s[order], lane[order]
+        if n == 1 or np.min(np.diff(s)) >= cfg.min_gap_m:
+            return tuple(
+                ObstacleBox(int(ln), float(si), cfg.length_m, cfg.width_m)
+                for ln, si in zip(lane, s, strict=True)
+            )
+    raise ConfigError(
+        file,
+        "[obstacles].min_gap_m",
+        f"cannot place {top} boxes {cfg.min_gap_m:g} m apart on the course "
+        f"({slots.lo_m:.0f}..{slots.hi_m:.0f} m, junctions excluded)",
+    )
+
+
+def _draw(
+    cfg: ObstacleConfig, rng: np.random.Generator, file: str, slots: Slots | None = None
+) -> Layout:
+    if cfg.placement == "course":
+        if slots is None:
+            raise ValueError("placement = 'course' needs the course's Slots")
+        return _draw_on_slots(cfg, rng, file, slots)
     lo, hi = cfg.s_range_m
     lanes = (0, 1) if cfg.lanes == "any" else (LANE_INDEX[cfg.lanes],)
     slots = np.arange(np.ceil(lo / _GRID_M), np.floor(hi / _GRID_M) + 1) * _GRID_M
@@ -61,13 +118,15 @@ def _draw(cfg: ObstacleConfig, rng: np.random.Generator, file: str) -> Layout:
 
 
 @lru_cache(maxsize=32)
-def heldout_layouts(cfg: ObstacleConfig, file: str = "") -> tuple[Layout, ...]:
-    """The fixed held-out layouts of this obstacle configuration."""
+def heldout_layouts(
+    cfg: ObstacleConfig, file: str = "", slots: Slots | None = None
+) -> tuple[Layout, ...]:
+    """The fixed held-out layouts of this obstacle configuration (on these slots)."""
     rng = np.random.default_rng(HELDOUT_SEED)
     out: list[Layout] = []
     seen: set = set()
     for _ in range(cfg.heldout_layouts * 20):
-        layout = _draw(cfg, rng, file)
+        layout = _draw(cfg, rng, file, slots)
         if _key(layout) not in seen:
             seen.add(_key(layout))
             out.append(layout)
@@ -76,8 +135,10 @@ def heldout_layouts(cfg: ObstacleConfig, file: str = "") -> tuple[Layout, ...]:
     return tuple(out)
 
 
-def draw_layout(cfg: ObstacleConfig, rng: np.random.Generator, file: str = "") -> Layout:
-    """One obstacle layout for an episode, honouring `mode` and `layout_set`."""
+def draw_layout(
+    cfg: ObstacleConfig, rng: np.random.Generator, file: str = "", slots: Slots | None = None
+) -> Layout:
+    """One obstacle layout for an episode, honouring `mode`, `placement` and `layout_set`."""
     if cfg.mode == "none":
         return ()
     if cfg.mode == "fixed":
@@ -86,21 +147,23 @@ def draw_layout(cfg: ObstacleConfig, rng: np.random.Generator, file: str = "") -
             for p in cfg.placements
         )
     if cfg.layout_set == "heldout":
-        sets = heldout_layouts(cfg, file)
+        sets = heldout_layouts(cfg, file, slots)
         return sets[int(rng.integers(len(sets)))]
     if cfg.layout_set == "any":
-        return _draw(cfg, rng, file)
-    banned = {_key(layout) for layout in heldout_layouts(cfg, file)}
+        return _draw(cfg, rng, file, slots)
+    banned = {_key(layout) for layout in heldout_layouts(cfg, file, slots)}
     for _ in range(_MAX_TRIES):
-        layout = _draw(cfg, rng, file)
+        layout = _draw(cfg, rng, file, slots)
         if _key(layout) not in banned:
             return layout
     raise ConfigError(file, "[obstacles].layout_set", "no training layout outside the held-out set")
 
 
-def heldout_layout(cfg: ObstacleConfig, index: int, file: str = "") -> Layout:
+def heldout_layout(
+    cfg: ObstacleConfig, index: int, file: str = "", slots: Slots | None = None
+) -> Layout:
     """Held-out layout number `index` (wraps around), for evaluation sweeps."""
-    sets = heldout_layouts(cfg, file)
+    sets = heldout_layouts(cfg, file, slots)
     return sets[index % len(sets)]
 
 

@@ -39,7 +39,7 @@ from cosim.track import Track, load_track
 from cosim.traffic import TrafficManager
 from cosim.v2v import V2VChannel
 from cosim.vehicle import vehicle_params
-from cosim.world_checks import check_driver_options, check_track_fit
+from cosim.world_checks import check_driver_options, check_track_fit, obstacle_slots
 from cosim.world_episodes import (  # noqa: F401 (OUT, STATUS_NAMES: part of this module's API)
     FINISHED,
     OUT,
@@ -116,7 +116,8 @@ class WorldBatch(EpisodeMixin):
         except (NetworkError, ValueError) as err:
             raise ConfigError(self.file, "[track].route", str(err)) from None
         self.params = vehicle_params(cfg.physics)
-        check_track_fit(cfg, self.track, self.params, self.file)
+        self.obstacle_slots = obstacle_slots(cfg, self.track, self.params)
+        check_track_fit(cfg, self.track, self.params, self.file, self.obstacle_slots)
         if agents is None:
             agents = [v.name for v in cfg.vehicles if v.driver == AGENT]
         unknown = [a for a in agents if a not in self.names]

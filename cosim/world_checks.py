@@ -13,18 +13,36 @@ import numpy as np
 from cosim.drivers import make_driver
 from cosim.dynamics import VehicleParams
 from cosim.errors import ConfigError
-from cosim.layout import draw_layout
+from cosim.layout import Slots, draw_layout
 from cosim.scenario.schema import ScenarioConfig
 from cosim.track import Track
 
 
-def check_track_fit(c: ScenarioConfig, t: Track, params: VehicleParams, file: str) -> None:
-    """Refuse scenarios that do not fit the track (before anything runs)."""
-    lo, hi = c.obstacles.s_range_m
+def _clear_of_starts_m(c: ScenarioConfig, t: Track, params: VehicleParams) -> float:
+    """Least arc length [m] of a box centre that keeps it clear of every start position."""
     # the furthest any start can be: start line + jitter + the largest offset + a car
     front = t.start_s_m + c.start.s_jitter_m + max(v.start_offset_m for v in c.vehicles)
-    clear = front + params.length_m + c.obstacles.length_m / 2 + 10.0
-    if c.obstacles.mode == "random":
+    return front + params.length_m + c.obstacles.length_m / 2 + 10.0
+
+
+def obstacle_slots(c: ScenarioConfig, t: Track, params: VehicleParams) -> Slots | None:
+    """Open box positions for ``placement = "course"`` (None for the other placements)."""
+    if c.obstacles.mode != "random" or c.obstacles.placement != "course":
+        return None
+    from cosim.obstacle_slots import course_slots
+
+    lo = _clear_of_starts_m(c, t, params)
+    hi = t.finish_s_m - c.obstacles.length_m / 2 - 5.0
+    return course_slots(t, lo, hi, c.obstacles.length_m)
+
+
+def check_track_fit(
+    c: ScenarioConfig, t: Track, params: VehicleParams, file: str, slots: Slots | None = None
+) -> None:
+    """Refuse scenarios that do not fit the track (before anything runs)."""
+    lo, hi = c.obstacles.s_range_m
+    clear = _clear_of_starts_m(c, t, params)
+    if c.obstacles.mode == "random" and c.obstacles.placement == "range":
         if hi > t.finish_s_m:
             raise ConfigError(
                 file,
@@ -46,7 +64,7 @@ def check_track_fit(c: ScenarioConfig, t: Track, params: VehicleParams, file: st
                 f"{p.s_m:g} m is not between {clear:.1f} m (clear of the starts) and the "
                 f"finish line at {t.finish_s_m:.1f} m",
             )
-    draw_layout(c.obstacles, np.random.default_rng(0), file)  # can boxes be placed?
+    draw_layout(c.obstacles, np.random.default_rng(0), file, slots)  # can boxes be placed?
     if t.finish_s_m <= t.start_s_m + 10.0:
         raise ConfigError(
             file, "[track].finish_from_end_m", "leaves no course between start and finish"

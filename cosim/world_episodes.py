@@ -29,6 +29,7 @@ class EpisodeMixin:
     cfg: Any
     track: Any
     rng: np.random.Generator
+    obstacle_slots: Any
 
     def reset(self, seed: int | None = None) -> np.ndarray:
         """Full reset: (re)start SUMO with a seed drawn from `seed`, reset every world."""
@@ -62,7 +63,7 @@ class EpisodeMixin:
         self.steps[w] = 0
         if self.traffic.active:
             self.traffic.reset_world(w, set(self.geometry.sumo_cars.ids))
-        layout = draw_layout(cfg.obstacles, self.rng, self.file)
+        layout = draw_layout(cfg.obstacles, self.rng, self.file, self.obstacle_slots)
         self.layouts[w] = layout
         boxes = np.zeros((len(layout), 5))
         for i, box in enumerate(layout):

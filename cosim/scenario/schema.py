@@ -182,8 +182,18 @@ class ObstacleConfig:
         50, doc="size of the fixed held-out layout set (never used with layout_set='train')", ge=1
     )
     placements: tuple[ObstaclePlacement, ...] = spec((), doc="fixed mode: the boxes")
+    placement: Literal["range", "course"] = spec(
+        "range",
+        doc="random mode: 'range' = within s_range_m; 'course' = anywhere from the start "
+        "area to the finish (straights, curves, between junctions; never inside one)",
+    )
+    max_count: int | None = spec(
+        None, doc="random mode: if set, each layout has count..max_count boxes", ge=0, le=20
+    )
 
     def __post_init__(self) -> None:
+        if self.max_count is not None and self.max_count < self.count:
+            raise ValueError(f"max_count: must be >= count ({self.count}), got {self.max_count}")
         lo, hi = self.s_range_m
         if hi <= lo:
             raise ValueError(
