@@ -5,6 +5,8 @@ the network, so a single process steps B episodes at once without subprocesses. 
 semantics follow stable-baselines3's `VecEnv`: a world whose episode ends is reset at
 once and its last observation is returned in ``info["terminal_observation"]``.
 The SB3 adapter (which imports stable-baselines3) lives in `agents.vec_env`.
+A scenario that draws its course uses one course for all B worlds (``course_index``
+picks it for ``draw = "world"``; ``draw = "episode"`` redraws it at each full reset).
 """
 
 from __future__ import annotations
@@ -13,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from cosim.courses import episode_course_seed, is_distribution, with_course, world_course_seed
 from cosim.envs.common import action_space, as_config, observation_space, vehicle_info
 from cosim.scenario.schema import ScenarioConfig
 from cosim.world import WorldBatch
@@ -23,8 +26,18 @@ class BatchedCore:
 
     render_mode = None  # no rendering from a batch
 
-    def __init__(self, scenario: str | Path | ScenarioConfig, n_worlds: int, trainee: str):
+    def __init__(
+        self,
+        scenario: str | Path | ScenarioConfig,
+        n_worlds: int,
+        trainee: str,
+        *,
+        course_index: int = 0,
+    ):
         cfg = as_config(scenario)
+        self._course_cfg = cfg if is_distribution(cfg) else None  # draws its course
+        if self._course_cfg is not None and cfg.track.generator.draw == "world":
+            cfg = with_course(cfg, world_course_seed(cfg, course_index))
         if trainee not in cfg.vehicle_names:
             raise ValueError(f"trainee {trainee!r} is not a vehicle of the scenario {cfg.name}")
         self.cfg = cfg
@@ -38,7 +51,19 @@ class BatchedCore:
         self._ep_len = np.zeros(n_worlds, dtype=np.int64)
 
     def reset(self, seed: int | None = None) -> np.ndarray:
-        """Reset every world (SUMO restarted); observations (B, obs_dim) float32."""
+        """Reset every world (SUMO restarted); observations (B, obs_dim) float32.
+
+        With ``draw = "episode"`` all B worlds move to a course drawn from `seed` (the
+        worlds share one SUMO network, so a course changes only here, not per world).
+        """
+        g = self._course_cfg.track.generator if self._course_cfg is not None else None
+        if g is not None and g.draw == "episode":
+            rng = np.random.default_rng(seed)
+            cfg = with_course(self._course_cfg, episode_course_seed(self._course_cfg, rng))
+            if cfg.track.net != self.cfg.track.net:
+                self.world.close()
+                self.cfg = cfg
+                self.world = WorldBatch(cfg, self.n_worlds, agents=(self.trainee,))
         obs = self.world.reset(seed)
         self._ep_return[:] = 0.0
         self._ep_len[:] = 0

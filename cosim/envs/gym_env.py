@@ -7,6 +7,10 @@ env's RNG, so ``reset(seed=s)`` fixes the whole episode (SUMO included).
 
 libsumo runs one simulation per process: create one of these per process (use
 SubprocVecEnv or the batched VecEnv for many), and close it before making another.
+
+A scenario that draws its course (``[track] generator`` with seeds or zoo) drives course
+``course_index``'s pick (``draw = "world"``: pass each env its rank) or a new course at
+every reset (``draw = "episode"``: the world is rebuilt on it).
 """
 
 from __future__ import annotations
@@ -17,6 +21,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from cosim.courses import episode_course_seed, is_distribution, with_course, world_course_seed
 from cosim.drivers import AGENT
 from cosim.envs.common import action_space, as_config, observation_space, vehicle_info
 from cosim.scenario.schema import ScenarioConfig
@@ -34,8 +39,12 @@ class CoopDriveEnv(gym.Env):
         trainee: str | None = None,
         *,
         render_mode: str | None = None,
+        course_index: int = 0,
     ):
         cfg = as_config(scenario)
+        self._course_cfg = cfg if is_distribution(cfg) else None  # draws its course
+        if self._course_cfg is not None and cfg.track.generator.draw == "world":
+            cfg = with_course(cfg, world_course_seed(cfg, course_index))
         if trainee is None:
             agents = [v.name for v in cfg.vehicles if v.driver == AGENT]
             trainee = agents[0] if agents else cfg.vehicles[0].name
@@ -62,9 +71,19 @@ class CoopDriveEnv(gym.Env):
         """Start a new race; returns (observation, info)."""
         super().reset(seed=seed)
         world_seed = int(self.np_random.integers(0, 2**31 - 1))
+        if self._course_cfg is not None and self._course_cfg.track.generator.draw == "episode":
+            self._switch_course(np.random.default_rng(world_seed))
         obs = self.world.reset(world_seed)
         self._over = False
         return obs[0, self.slot].copy(), vehicle_info(self.world, 0, self.slot)
+
+    def _switch_course(self, rng: np.random.Generator) -> None:
+        """Rebuild the world on a course drawn from `rng` (if it is not the current one)."""
+        cfg = with_course(self._course_cfg, episode_course_seed(self._course_cfg, rng))
+        if cfg.track.net != self.cfg.track.net:
+            self.world.close()
+            self.cfg = cfg
+            self.world = WorldBatch(cfg, 1, agents=(self.trainee,))
 
     def step(self, action):
         """Apply (steer, throttle); returns obs, reward, terminated, truncated, info."""

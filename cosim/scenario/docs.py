@@ -47,6 +47,7 @@ def render() -> str:
     parts = [_HEADER, _table(schema.ScenarioConfig, "Top level")]
     tables = [
         ("[track]", schema.TrackConfig),
+        ("[track.generator]", schema.CourseGeneratorConfig),
         ("[physics]", schema.PhysicsConfig),
         ("[sensors]", schema.SensorConfig),
         ("[v2v]", schema.V2VConfig),

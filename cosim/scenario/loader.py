@@ -74,7 +74,20 @@ def load_scenario(path: str | Path, overrides: Mapping[str, Any] | None = None) 
     _cross_check(cfg, ctx)
     from dataclasses import replace
 
-    return replace(cfg, file=path.resolve())
+    cfg = replace(cfg, file=path.resolve())
+    if cfg.track.generator is None:
+        return cfg
+    if cfg.track.net is not None or cfg.track.route:
+        # the file that extends the other one decides; one file must not set both
+        gen_file, net_file = ctx.origin_of("track.generator"), ctx.origin_of("track.net")
+        if net_file == ctx.file and gen_file != ctx.file:
+            return replace(cfg, track=replace(cfg.track, generator=None))
+        if gen_file == net_file or gen_file != ctx.file:
+            raise ctx.fail("track.generator", "give either net + route or a generator, not both")
+        cfg = replace(cfg, track=replace(cfg.track, net=None, route=()))
+    from cosim.courses import resolve_generator
+
+    return resolve_generator(cfg)
 
 
 def _cross_check(cfg: ScenarioConfig, ctx: Context) -> None:

@@ -22,11 +22,57 @@ def _empty() -> types.MappingProxyType:
 
 
 @dataclass(frozen=True)
-class TrackConfig:
-    """The road: a SUMO network and the route of edges the AVs drive."""
+class CourseGeneratorConfig:
+    """A generated course (`coopdrive net generate`), or a seeded draw from a set of them.
 
-    net: Path = spec(doc="SUMO .net.xml file, relative to the scenario file")
-    route: tuple[str, ...] = spec(doc="edge ids of the course, in driving order", min_len=1)
+    Give exactly one of `seed`, `seeds` or `zoo`; courses are built once into the cache.
+    """
+
+    seed: int | None = spec(None, doc="one course: the generator seed", ge=0, lt=2**31)
+    seeds: tuple[int, ...] = spec(
+        (), doc="draw the course from these seeds", ge=0, lt=2**31, max_len=100000
+    )
+    zoo: Literal["none", "train", "test"] = spec(
+        "none", doc="draw from the track zoo's set (with the set's own parameters)"
+    )
+    draw: Literal["world", "episode"] = spec(
+        "world",
+        doc="with seeds or zoo: 'world' = one course per env, picked by its index and the "
+        "scenario seed; 'episode' = a new course at every full reset (docs/tracks.md)",
+    )
+    min_length_m: float = spec(400.0, doc="shortest course", unit="m", ge=400, le=1200)
+    max_length_m: float = spec(1200.0, doc="longest course", unit="m", ge=400, le=1200)
+    min_radius_m: float = spec(15.0, doc="tightest arc at a lane centre", unit="m", ge=15)
+    max_radius_m: float = spec(80.0, doc="widest arc at a lane centre", unit="m", le=500)
+    features: tuple[str, ...] = spec(
+        ("straight", "arc", "hairpin", "chicane", "sbend", "polyline"),
+        doc="pieces drawn: straight, arc, hairpin, chicane, sbend, polyline",
+        min_len=1,
+    )
+
+    def __post_init__(self) -> None:
+        given = [self.seed is not None, bool(self.seeds), self.zoo != "none"]
+        if sum(given) != 1:
+            raise ValueError("seed: give exactly one of seed, seeds or zoo")
+        if self.min_length_m >= self.max_length_m:
+            raise ValueError("max_length_m: must be greater than min_length_m")
+        if self.min_radius_m >= self.max_radius_m:
+            raise ValueError("max_radius_m: must be greater than min_radius_m")
+
+
+@dataclass(frozen=True)
+class TrackConfig:
+    """The road: a SUMO network and the route of edges the AVs drive (or a generator)."""
+
+    net: Path | None = spec(
+        None, doc="SUMO .net.xml file, relative to the scenario file (omit with generator)"
+    )
+    route: tuple[str, ...] = spec(
+        (), doc="edge ids of the course, in driving order (omit with generator)", min_len=1
+    )
+    generator: CourseGeneratorConfig | None = spec(
+        None, doc="a generated course instead of net + route, e.g. {seed = 7} or {zoo = 'train'}"
+    )
     start_s_m: float = spec(5.0, doc="start line, arc length from the route start", unit="m", ge=0)
     finish_from_end_m: float = spec(
         10.0, doc="finish line, distance before the route end", unit="m", ge=0
@@ -34,6 +80,12 @@ class TrackConfig:
     gate_spacing_m: float = spec(
         5.0, doc="checkpoint gate spacing along each lane", unit="m", ge=0.5, le=100
     )
+
+    def __post_init__(self) -> None:
+        if self.generator is None:
+            for key, given in (("net", self.net is not None), ("route", bool(self.route))):
+                if not given:
+                    raise ValueError(f"{key}: is required but missing (or give a generator)")
 
 
 @dataclass(frozen=True)
