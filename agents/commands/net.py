@@ -64,7 +64,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     zoo = nsub.add_parser(
         "zoo",
         help="list or build the track zoo's training or test set",
-        description="The track zoo: committed seeds of generated courses (sumo_net/zoo/"
+        description="The track zoo: committed seeds of generated courses (sumo_net/track_zoo/"
         "train.toml, test.toml), built on demand into the cache. Prints one line per course.",
         epilog="Example: coopdrive net zoo test --build",
     )
