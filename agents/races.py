@@ -211,6 +211,20 @@ def with_participant(cfg: ScenarioConfig, number: int, preset: str) -> ScenarioC
     return replace(cfg, vehicles=vehicles)
 
 
+def _on_drawn_course(world: WorldBatch, cfg: ScenarioConfig, seed: int, gui: bool) -> WorldBatch:
+    """With ``[track] generator`` ``draw = "episode"``: the world on race `seed`'s course."""
+    from cosim.courses import episode_course_seed, is_distribution, with_course
+
+    g = cfg.track.generator
+    if not is_distribution(cfg) or g is None or g.draw != "episode":
+        return world
+    drawn = with_course(cfg, episode_course_seed(cfg, np.random.default_rng(seed)))
+    if drawn.track.net == world.cfg.track.net:
+        return world
+    world.close()
+    return WorldBatch(drawn, 1, agents=(), gui=gui)
+
+
 def run_races(
     cfg: ScenarioConfig,
     laps: int,
@@ -239,6 +253,7 @@ def run_races(
         try:
             for k in range(laps):
                 i = g * laps + k
+                world = _on_drawn_course(world, gcfg, seeds[i], gui)
                 if fcd_dir is not None:
                     fcd_dir.mkdir(parents=True, exist_ok=True)
                     world.sumo.fcd_output = fcd_dir / f"race_{i + 1:04d}.fcd.xml"

@@ -20,7 +20,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         description="Make SUMO networks that coopdrive can drive, each with a scenario file "
         "that `coopdrive check` accepts. See docs/tracks.md.",
     )
-    nsub = net.add_subparsers(dest="net_command", metavar="SUBCOMMAND")
+    nsub = net.add_subparsers(dest="SUBCOMMAND", metavar="SUBCOMMAND")
     net.set_defaults(func=lambda a: _no_sub(net))
 
     gen = nsub.add_parser(

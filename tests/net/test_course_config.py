@@ -93,3 +93,19 @@ def test_episode_draw_rebuilds_the_world_on_new_courses(tmp_path: Path, closer) 
         other.reset(seed=seed)
         again.append(other.world.track.net_file)
     assert again == nets
+
+
+def test_races_move_to_the_course_drawn_per_race(tmp_path: Path) -> None:
+    from agents.races import run_races
+
+    body = "[track]\ngenerator = { seeds = [7, 22], draw = 'episode' }\n" + BOXES
+    body += "[episode]\ntime_limit_s = 1.0\n"
+    cfg = load_scenario(_write(tmp_path, body))
+    nets: list[Path] = []
+
+    def seen(world) -> None:
+        if not nets or nets[-1] != world.track.net_file:
+            nets.append(world.track.net_file)
+
+    results = run_races(cfg, 4, 0, record=False, on_step=seen)
+    assert len(results) == 4 and len(set(nets)) == 2
