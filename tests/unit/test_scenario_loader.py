@@ -72,8 +72,9 @@ def test_every_shipped_scenario_loads(path: Path) -> None:
     cfg = load_scenario(path)
     assert cfg.name == path.stem
     assert cfg.file == path.resolve()
-    assert cfg.track.net == NET.resolve()
-    assert cfg.track.route == tuple(design.route())
+    if cfg.track.generator is None:  # else a generated course (tests/net)
+        assert cfg.track.net == NET.resolve()
+        assert cfg.track.route == tuple(design.route())
     # the paper's numbers, from the base file
     assert cfg.physics.friction_peak == 0.3 and cfg.physics.friction_slide == 0.25
     assert cfg.physics.top_speed_kmh == 40.0 and cfg.physics.max_steer_deg == 25.0
