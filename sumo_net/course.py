@@ -161,6 +161,10 @@ def write_course(course: Course, out_dir: str | os.PathLike[str]) -> BuiltCourse
         paths[suffix].write_text(text, encoding="utf-8")
     net = build_network(paths["nod"], paths["edg"], paths["typ"], out / f"{NAME}.net.xml")
     _strip_stamp(net)
+    return _built(course, net)
+
+
+def _built(course: Course, net: Path) -> BuiltCourse:
     return BuiltCourse(
         seed=course.seed,
         net_file=net,
@@ -213,12 +217,4 @@ def generate_course(
                 tmp.rename(final)
         finally:
             shutil.rmtree(tmp, ignore_errors=True)
-    return BuiltCourse(
-        seed=seed,
-        net_file=net,
-        route=route_of(course),
-        length_m=course.length_m,
-        min_lane_radius_m=course.min_lane_radius_m,
-        features=course.features,
-        junction_kinks=sum(1 for a in course.atoms if isinstance(a, Kink) and a.node),
-    )
+    return _built(course, net)

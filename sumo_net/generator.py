@@ -55,7 +55,7 @@ class GeneratorParams:
     speed_mps: float = 11.11  # SUMO lane speed limit
     min_clearance_m: float = 10.0  # least edge-to-edge gap between far-apart parts [m]
     features: tuple[str, ...] = FEATURES  # the kinds of pieces drawn
-    max_kink_deg: float = 35.0  # sharpest polyline vertex [deg]
+    max_kink_deg: float = 40.0  # sharpest polyline vertex [deg] (OSM ways: 20-40)
 
     def __post_init__(self) -> None:
         lo, hi = self.min_length_m, self.max_length_m
