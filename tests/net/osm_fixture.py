@@ -31,8 +31,9 @@ def main_road_xy() -> list[tuple[float, float]]:
     return pts
 
 
-def write_osm(path: Path, *, two_lane: bool = True) -> Path:
-    """Write the extract; two_lane=False gives the same roads with one lane each way."""
+def write_osm(path: Path, *, two_lane: bool = True, both_ways: bool = False) -> Path:
+    """Write the extract; two_lane=False gives the same roads with one lane each way,
+    both_ways=True a two-way road with two lanes each way (OSM lanes=4)."""
     pts = main_road_xy()
     nodes = [(i + 1, *_latlon(x, y)) for i, (x, y) in enumerate(pts)]
     side = [(100, *_latlon(pts[10][0] + 5.0, pts[10][1] - 60.0))]
@@ -42,6 +43,8 @@ def write_osm(path: Path, *, two_lane: bool = True) -> Path:
         if two_lane
         else ('<tag k="lanes" v="2"/>')
     )
+    if both_ways:
+        lanes = '<tag k="lanes" v="4"/>'
     lines = ['<?xml version="1.0" encoding="UTF-8"?>', '<osm version="0.6" generator="test">']
     lat = [n[1] for n in nodes + side]
     lon = [n[2] for n in nodes + side]

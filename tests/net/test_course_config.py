@@ -109,3 +109,25 @@ def test_races_move_to_the_course_drawn_per_race(tmp_path: Path) -> None:
 
     results = run_races(cfg, 4, 0, record=False, on_step=seen)
     assert len(results) == 4 and len(set(nets)) == 2
+
+
+def test_batched_core_world_pick_and_episode_redraw(tmp_path: Path, closer) -> None:
+    from cosim.envs.batched import BatchedCore
+
+    world = "[track]\ngenerator = { seeds = [7, 22], draw = 'world' }\n" + BOXES
+    cfg = load_scenario(_write(tmp_path, world))
+    picks = {world_course_seed(cfg, i) for i in range(8)}
+    assert picks == {7, 22}
+    index = next(i for i in range(8) if world_course_seed(cfg, i) == 22)
+    core = closer(BatchedCore(cfg, 2, "blue", course_index=index))
+    assert core.world.track.net_file.parent.name.startswith("seed22_")
+    core.close()
+    episode = "[track]\ngenerator = { seeds = [7, 22], draw = 'episode' }\n" + BOXES
+    core = closer(BatchedCore(_write(tmp_path, episode, "e.toml"), 2, "blue"))
+    nets = set()
+    for seed in range(4):
+        obs = core.reset(seed)
+        assert obs.shape[0] == 2
+        core.step(np.zeros((2, 2)))
+        nets.add(core.world.track.net_file)
+    assert len(nets) == 2

@@ -122,3 +122,13 @@ def test_import_osm_errors(tmp_path: Path, capsys) -> None:
         from sumo_net.osm import import_osm
 
         import_osm(bad, out)
+
+
+def test_import_osm_two_way_road_takes_one_direction(tmp_path: Path) -> None:
+    from sumo_net.osm import import_osm
+
+    imp = import_osm(write_osm(tmp_path / "wide.osm", both_ways=True), tmp_path / "w")
+    track = Track.from_net(imp.net_file, imp.route)
+    assert track.n_lanes == 2 and imp.length_m > 380.0
+    backward = [e.startswith("-") for e in imp.route]
+    assert all(backward) or not any(backward)  # one direction only
