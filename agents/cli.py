@@ -1,22 +1,35 @@
 """The `coopdrive` command line: subcommands in one place, ``main(argv) -> exit status``.
 
-Exit status: 0 success, 2 bad input (scenario, paths, options: one line on stderr, no
-traceback, nothing written), 1 an unexpected failure.
+Exit status: 0 done; 1 a runtime failure (SUMO died, a file could not be written: one
+line saying what failed); 2 bad input (scenario, paths, options: one line on stderr naming
+the file and the field, no traceback, nothing written); 130 interrupted (Ctrl-C / SIGINT:
+the races finished so far are kept, `--resume` continues).
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
+import typing
 from collections.abc import Sequence
 
-from cosim.errors import CoopDriveError
+from cosim.errors import CoopDriveError, one_line
 
-EXIT_OK, EXIT_FAILURE, EXIT_USAGE = 0, 1, 2
+EXIT_OK, EXIT_FAILURE, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with a one-line usage error (the command's --help has the rest)."""
+
+    def error(self, message: str) -> typing.NoReturn:
+        """Print one line and exit 2 (argparse prints the whole usage)."""
+        line = one_line(f"{self.prog}: error: {message} (see {self.prog} --help)", 300)
+        self.exit(EXIT_USAGE, line + "\n")
 
 
 def _parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
+    p = _Parser(
         prog="coopdrive",
         description="SUMO-based co-simulation for cooperative autonomous driving with deep RL. "
         "Each experiment is a scenario file (TOML) in scenarios/.",
@@ -249,11 +262,28 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return int(args.func(args))
     except CoopDriveError as err:
-        print(f"coopdrive: error: {err}", file=sys.stderr)
-        return EXIT_USAGE
+        status = int(getattr(err, "exit_status", EXIT_USAGE))
+        kind = "error" if status == EXIT_USAGE else "failed"
+        print(one_line(f"coopdrive: {kind}: {err}"), file=sys.stderr)
+        return status
     except KeyboardInterrupt:
-        print("coopdrive: interrupted", file=sys.stderr)
-        return 130
+        print(
+            "coopdrive: interrupted (exit 130); finished races are kept, run the same "
+            "command with --resume to continue",
+            file=sys.stderr,
+        )
+        return EXIT_INTERRUPTED
+    except OSError as err:  # disk full, permissions, a vanished folder
+        print(one_line(f"coopdrive: failed: I/O error: {err}; nothing else was changed"),
+              file=sys.stderr)  # fmt: skip
+        return EXIT_FAILURE
+    except Exception as err:  # a bug: one line (COOPDRIVE_DEBUG=1 shows the traceback)
+        if os.environ.get("COOPDRIVE_DEBUG"):
+            raise
+        print(one_line(f"coopdrive: failed: internal error {type(err).__name__}: {err} "
+                       "(a bug: please report it; COOPDRIVE_DEBUG=1 shows the traceback)"),
+              file=sys.stderr)  # fmt: skip
+        return EXIT_FAILURE
 
 
 if __name__ == "__main__":

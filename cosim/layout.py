@@ -19,6 +19,7 @@ from cosim.scenario.schema import ObstacleConfig, StartConfig
 HELDOUT_SEED = 20_240_613  # fixed: the held-out layouts are the same for every user
 _GRID_M = 1.0  # [m] obstacle positions are multiples of this
 _MAX_TRIES = 2000
+_HELDOUT_BUDGET = 100_000  # draws in all for a held-out set (about a second at most)
 LANE_INDEX = {"right": 0, "left": 1}
 
 
@@ -39,20 +40,32 @@ def _key(layout: Layout) -> tuple[tuple[int, int], ...]:
     return tuple(sorted((b.lane, round(b.s_m / _GRID_M)) for b in layout))
 
 
-def _draw(cfg: ObstacleConfig, rng: np.random.Generator, file: str) -> Layout:
+def _try_draw(
+    cfg: ObstacleConfig, rng: np.random.Generator, max_tries: int
+) -> tuple[Layout | None, int]:
+    """A layout drawn in at most `max_tries` tries (None if none fit), and the tries used."""
     lo, hi = cfg.s_range_m
     lanes = (0, 1) if cfg.lanes == "any" else (LANE_INDEX[cfg.lanes],)
     slots = np.arange(np.ceil(lo / _GRID_M), np.floor(hi / _GRID_M) + 1) * _GRID_M
     if cfg.count == 0:
-        return ()
-    for _ in range(_MAX_TRIES):
+        return (), 1
+    for tries in range(1, max_tries + 1):
         s = np.sort(rng.choice(slots, size=cfg.count, replace=len(slots) < cfg.count))
         lane = rng.choice(lanes, size=cfg.count)
         if cfg.count == 1 or np.min(np.diff(s)) >= cfg.min_gap_m:
-            return tuple(
+            boxes = tuple(
                 ObstacleBox(int(ln), float(si), cfg.length_m, cfg.width_m)
                 for ln, si in zip(lane, s, strict=True)
             )
+            return boxes, tries
+    return None, max_tries
+
+
+def _draw(cfg: ObstacleConfig, rng: np.random.Generator, file: str) -> Layout:
+    layout, _ = _try_draw(cfg, rng, _MAX_TRIES)
+    if layout is not None:
+        return layout
+    lo, hi = cfg.s_range_m
     raise ConfigError(
         file,
         "[obstacles].min_gap_m",
@@ -62,12 +75,25 @@ def _draw(cfg: ObstacleConfig, rng: np.random.Generator, file: str) -> Layout:
 
 @lru_cache(maxsize=32)
 def heldout_layouts(cfg: ObstacleConfig, file: str = "") -> tuple[Layout, ...]:
-    """The fixed held-out layouts of this obstacle configuration."""
+    """The fixed held-out layouts of this obstacle configuration.
+
+    Drawing stops after `_HELDOUT_BUDGET` tries in all, so that no setting can keep a
+    run busy for long: then the set is what was found (an error if nothing fits)."""
     rng = np.random.default_rng(HELDOUT_SEED)
     out: list[Layout] = []
     seen: set = set()
+    budget = _HELDOUT_BUDGET
     for _ in range(cfg.heldout_layouts * 20):
-        layout = _draw(cfg, rng, file)
+        if budget <= 0:
+            break
+        if not out:
+            layout = _draw(cfg, rng, file)
+        else:
+            found, used = _try_draw(cfg, rng, min(_MAX_TRIES, budget))
+            budget -= used
+            if found is None:
+                break
+            layout = found
         if _key(layout) not in seen:
             seen.add(_key(layout))
             out.append(layout)

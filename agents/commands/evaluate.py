@@ -13,6 +13,7 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from agents.commands.limits import MAX_WORKERS, check_range
 from cosim.errors import ConfigError
 
 if TYPE_CHECKING:  # the parser is built without the heavy imports
@@ -60,6 +61,7 @@ def evaluate_command(args: argparse.Namespace) -> int:
     workers = matrix.workers if args.workers is None else args.workers
     if workers < 1:
         raise ConfigError("command line", "--workers", f"must be at least 1, got {workers}")
+    check_range("--workers", workers, 1, MAX_WORKERS)
     if args.ray_address is not None and args.backend != "ray":
         raise ConfigError("command line", "--ray-address", "needs --backend ray")
     if args.backend == "ray":

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from agents.commands.limits import check_range
 from cosim.errors import ConfigError
 
 
@@ -40,6 +41,8 @@ def plot_training_command(args: argparse.Namespace) -> int:
     for key in ("window", "bins"):
         if getattr(args, key) < 1:
             raise ConfigError("command line", f"--{key}", f"must be >= 1, got {getattr(args, key)}")
+    check_range("--window", args.window, 1, 1_000_000)
+    check_range("--bins", args.bins, 1, 1000)
     out = Path(args.out) if args.out else folder / "training_curves.png"
     if out.suffix.lower() != ".png":
         raise ConfigError("command line", "--out", f"must be a .png file, got {out}")

@@ -10,7 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
-from cosim.errors import ConfigError, CoopDriveError
+from agents.commands.limits import MAX_LAPS, check_range
+from cosim.errors import ConfigError, CoopDriveError, clip
 
 DEFAULT_SIZE = (640, 480)
 MAX_SIDE_PX = 4096
@@ -21,7 +22,7 @@ def parse_size(text: str) -> tuple[int, int]:
     m = re.fullmatch(r"\s*(\d+)\s*[xX]\s*(\d+)\s*", text or "")
     if not m:
         raise ConfigError(
-            "command line", "--size", f"expected WIDTHxHEIGHT, e.g. 640x480, got {text!r}"
+            "command line", "--size", f"expected WIDTHxHEIGHT, e.g. 640x480, got {clip(text)}"
         )
     w, h = int(m.group(1)), int(m.group(2))
     if not (64 <= w <= MAX_SIDE_PX and 64 <= h <= MAX_SIDE_PX):
@@ -115,8 +116,8 @@ def replay_command(args: argparse.Namespace) -> int:
         raise ConfigError("command line", "results", f"{folder} is not a folder (the --out of run)")
     if args.race < 1:
         raise ConfigError("command line", "--race", f"must be at least 1, got {args.race}")
-    if args.every < 1:
-        raise ConfigError("command line", "--every", f"must be at least 1, got {args.every}")
+    check_range("--race", args.race, 1, MAX_LAPS)
+    check_range("--every", args.every, 1, 10_000)
     if not 0.5 <= args.fps <= 50:
         raise ConfigError("command line", "--fps", f"must be in 0.5..50, got {args.fps}")
     size = parse_size(args.size)

@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from agents.commands.limits import MAX_LAPS, MAX_WORKERS, check_range
 from cosim.errors import ConfigError
 
 REPO = Path(__file__).resolve().parents[2]
@@ -285,6 +286,9 @@ def reproduce_command(args: argparse.Namespace) -> int:
     workers = (os.cpu_count() or 1) if args.workers is None else args.workers
     if workers < 1:
         raise ConfigError("command line", "--workers", f"must be at least 1, got {workers}")
+    check_range("--workers", workers, 1, MAX_WORKERS)
+    if args.races is not None:
+        check_range("--races", args.races, 1, MAX_LAPS)
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise ConfigError("command line", "--out", f"{out} exists and is not a folder")

@@ -133,11 +133,18 @@ def write_results(
 
 
 def check_laps_and_seed(laps: int, seed: int) -> None:
-    """ConfigError naming the command-line option for fewer than 1 lap or a negative seed."""
+    """ConfigError naming the command-line option for a lap count outside 1..MAX_LAPS or a
+    seed outside 0..2**31-1."""
+    from agents.commands.limits import MAX_LAPS, MAX_SEED
+
     if laps < 1:
         raise ConfigError("command line", "--laps", f"must be at least 1, got {laps}")
+    if laps > MAX_LAPS:
+        raise ConfigError("command line", "--laps", f"must be at most {MAX_LAPS}, got {laps}")
     if seed < 0:
         raise ConfigError("command line", "--seed", f"must be >= 0, got {seed}")
+    if seed > MAX_SEED:
+        raise ConfigError("command line", "--seed", f"must be at most {MAX_SEED}, got {seed}")
 
 
 def refuse_agents(cfg: ScenarioConfig, scenario: str | Path, why: str) -> None:

@@ -12,9 +12,9 @@ from pathlib import Path
 from typing import Any
 
 from cosim.drivers import available_drivers, has_driver
-from cosim.errors import ConfigError
+from cosim.errors import ConfigError, clip
 from cosim.scenario.schema import ScenarioConfig
-from cosim.scenario.validate import Context, build, read_toml
+from cosim.scenario.validate import Context, build, file_problem, read_toml
 
 _MAX_EXTENDS_DEPTH = 8
 
@@ -45,13 +45,21 @@ def _load_raw(path: Path, shown: str, depth: int, origins: dict[str, str]) -> di
     if parent is None:
         _mark_all(data, origins, shown)
         return data
-    if not isinstance(parent, str):
-        raise ConfigError(shown, "extends", "must be a file path string")
+    if not isinstance(parent, str) or not parent or len(parent) > 4096 or "\0" in parent:
+        raise ConfigError(shown, "extends", f"must be a file path string, got {clip(parent)}")
     if depth >= _MAX_EXTENDS_DEPTH:
         raise ConfigError(shown, "extends", f"more than {_MAX_EXTENDS_DEPTH} levels (a cycle?)")
-    parent_path = (path.parent / parent).resolve()
-    if not parent_path.exists():
-        raise ConfigError(shown, "extends", f"file not found: {parent} (looked for {parent_path})")
+    try:
+        parent_path = (path.parent / parent).resolve()
+    except (OSError, RuntimeError, ValueError) as err:
+        raise ConfigError(shown, "extends", f"not a usable path: {clip(err)}") from None
+    problem = file_problem(parent_path, "scenario file")
+    if problem == "file not found":
+        raise ConfigError(
+            shown, "extends", f"file not found: {clip(parent, quote=False)} (looked for {clip(parent_path, 300)})"
+        )
+    if problem:
+        raise ConfigError(shown, "extends", f"{clip(parent, quote=False)} {problem}")
     base = _load_raw(parent_path, str(parent_path), depth + 1, origins)
     return _merge(base, data, origins, shown)
 

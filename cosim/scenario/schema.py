@@ -105,29 +105,46 @@ class V2VConfig:
     )
 
 
+WEIGHT_LIMIT = 1e4  # |reward weight|: far above the paper's (100), finite over any run
+
+
+def _weight(default: float, doc: str, unit: str = "", **bounds: float) -> Any:
+    """A reward weight: finite and at most WEIGHT_LIMIT in size (unless `bounds` say)."""
+    limits = {"ge": -WEIGHT_LIMIT, "le": WEIGHT_LIMIT} | bounds
+    return spec(default, doc=doc, unit=unit, **limits)
+
+
 @dataclass(frozen=True)
 class RewardConfig:
     """Weights of the named reward terms (the paper's Table 1); see docs/choices.md."""
 
-    time_per_s: float = spec(
-        -1.0, doc="lap time term per second of driving (sums to -lap time)", unit="1/s"
+    time_per_s: float = _weight(
+        -1.0, "lap time term per second of driving (sums to -lap time)", unit="1/s"
     )
-    checkpoint_own: float = spec(1.0, doc="per gate of the assigned lane passed")
-    checkpoint_other: float = spec(-2.0, doc="per gate of the other lane passed")
-    finish: float = spec(100.0, doc="crossing the finish line")
-    hit_obstacle: float = spec(-5.0, doc="touching a static obstacle (a crash)")
-    hit_border: float = spec(-10.0, doc="touching a road border (a crash)")
-    hit_vehicle: float = spec(-20.0, doc="touching another vehicle (worse than the border)")
-    smooth: float = spec(0.1, doc="per step of smooth driving while moving")
+    checkpoint_own: float = _weight(1.0, "per gate of the assigned lane passed")
+    checkpoint_other: float = _weight(-2.0, "per gate of the other lane passed")
+    finish: float = _weight(100.0, "crossing the finish line")
+    hit_obstacle: float = _weight(-5.0, "touching a static obstacle (a crash)")
+    hit_border: float = _weight(-10.0, "touching a road border (a crash)")
+    hit_vehicle: float = _weight(-20.0, "touching another vehicle (worse than the border)")
+    smooth: float = _weight(0.1, "per step of smooth driving while moving")
     smooth_max_steer_change_deg: float = spec(
-        1.0, doc="a step is smooth if the road-wheel angle changed less than this", unit="deg", gt=0
+        1.0,
+        doc="a step is smooth if the road-wheel angle changed less than this",
+        unit="deg",
+        gt=0,
+        le=45,
     )
     smooth_min_speed_mps: float = spec(
-        1.0, doc="no smooth bonus below this speed (standing still earns nothing)", unit="m/s", ge=0
+        1.0,
+        doc="no smooth bonus below this speed (standing still earns nothing)",
+        unit="m/s",
+        ge=0,
+        le=100,
     )
-    caring: float = spec(0.0, doc="when a V2V partner reaches the finish (paper: 100 with caring)")
-    progress_per_m: float = spec(
-        0.0, doc="optional dense progress shaping along the track", unit="1/m"
+    caring: float = _weight(0.0, "when a V2V partner reaches the finish (paper: 100 with caring)")
+    progress_per_m: float = _weight(
+        0.0, "optional dense progress shaping along the track", unit="1/m"
     )
 
 
@@ -179,9 +196,14 @@ class ObstacleConfig:
         "any", doc="random mode: draw from the training layouts, the held-out ones, or any"
     )
     heldout_layouts: int = spec(
-        50, doc="size of the fixed held-out layout set (never used with layout_set='train')", ge=1
+        50,
+        doc="size of the fixed held-out layout set (never used with layout_set='train')",
+        ge=1,
+        le=1000,
     )
-    placements: tuple[ObstaclePlacement, ...] = spec((), doc="fixed mode: the boxes")
+    placements: tuple[ObstaclePlacement, ...] = spec(
+        (), doc="fixed mode: the boxes", max_len=100
+    )
 
     def __post_init__(self) -> None:
         lo, hi = self.s_range_m
@@ -291,9 +313,11 @@ class SumoCarConfig:
 class TrafficConfig:
     """Background traffic driven by SUMO's own car-following models (ours, not the paper)."""
 
-    vtypes: tuple[VehicleTypeConfig, ...] = spec((), doc="[[traffic.vtypes]]")
-    flows: tuple[FlowConfig, ...] = spec((), doc="[[traffic.flows]]")
-    cars: tuple[SumoCarConfig, ...] = spec((), doc="[[traffic.cars]] (dynamic obstacles)")
+    vtypes: tuple[VehicleTypeConfig, ...] = spec((), doc="[[traffic.vtypes]]", max_len=64)
+    flows: tuple[FlowConfig, ...] = spec((), doc="[[traffic.flows]]", max_len=100)
+    cars: tuple[SumoCarConfig, ...] = spec(
+        (), doc="[[traffic.cars]] (dynamic obstacles)", max_len=1000
+    )
 
     def __post_init__(self) -> None:
         ids = [t.id for t in self.vtypes]
@@ -322,10 +346,10 @@ class PopulationConfig:
     beginner: int = spec(2, doc="'beginner' participants (paper: 2)", ge=0, le=1000)
     seed: int = spec(0, doc="participant k's parameters are drawn from (seed, k)", ge=0)
     laps_per_participant: int = spec(
-        5, doc="races per participant (paper: 5; --laps overrides)", ge=1
+        5, doc="races per participant (paper: 5; --laps overrides)", ge=1, le=10000
     )
     behaviours: tuple[str, ...] = spec(
-        (), doc="behaviours layered on every participant, e.g. ['aggressive']"
+        (), doc="behaviours layered on every participant, e.g. ['aggressive']", max_len=16
     )
 
     def __post_init__(self) -> None:
@@ -348,7 +372,9 @@ class ScenarioConfig:
     name: str = spec(doc="scenario name", pattern=r"[A-Za-z0-9_.\-]{1,64}")
     track: TrackConfig = spec(doc="[track] table")
     vehicles: tuple[VehicleConfig, ...] = spec(doc="[[vehicles]] tables", min_len=1, max_len=64)
-    description: str = spec("", doc="one line shown by the CLI")
+    description: str = spec(
+        "", doc="one line shown by the CLI (at most 200 characters)", pattern=r"[^\n\r]{0,200}"
+    )
     seed: int = spec(0, doc="base seed of the runs (the CLI's --seed overrides)", ge=0, lt=2**31)
     laps: int = spec(10, doc="races per run (the CLI's --laps overrides)", ge=1, le=100000)
     physics: PhysicsConfig = spec(doc="[physics] table", default_factory=PhysicsConfig)

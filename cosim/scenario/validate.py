@@ -18,9 +18,18 @@ from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any, Literal, Union
 
-from cosim.errors import ConfigError
+from cosim.errors import ConfigError, clip
 
 _MISSING = dataclasses.MISSING
+
+MAX_FILE_BYTES = 1 << 20  # a scenario / matrix / curriculum file is at most 1 MiB
+MAX_NESTING = 32  # tables and arrays nested deeper than this are refused
+# bounds of every number that its field does not bound itself: far beyond any real
+# scenario, small enough that sums over a long run stay finite
+FLOAT_LIMIT = 1e6
+INT_LIMIT = 2**31 - 1
+MAX_ITEMS = 10_000  # entries of an array whose field sets no max_len
+MAX_STR = 1_000  # characters of a string whose field sets no max_len or pattern
 
 
 def spec(
@@ -76,6 +85,12 @@ class Context:
             probe = shorter
         return self.file
 
+    def base_of(self, path: str) -> Path:
+        """The folder that relative paths in the dotted field `path` are relative to: that
+        of the file that set the field."""
+        origin = self.origin_of(path)
+        return Path(origin).resolve().parent if origin != self.file else self.base_dir
+
     def fail(self, path: str, problem: str, blame: str | None = None) -> ConfigError:
         """Build the error for the dotted `path`, naming the file that set it (`extends`).
 
@@ -89,9 +104,9 @@ def _describe(value: Any) -> str:
     if isinstance(value, bool):
         return f"boolean {str(value).lower()}"
     if isinstance(value, str):
-        return f"string {value!r}"
+        return f"string {clip(value)}"
     if isinstance(value, int):
-        return f"integer {value}"
+        return f"integer {_num(value)}"
     if isinstance(value, float):
         return f"number {value}"
     if isinstance(value, list):
@@ -115,27 +130,74 @@ def _display(path: str) -> str:
     return f"[{head}].{rest}"
 
 
-def read_toml(path: Path, shown: str, what: str = "scenario file") -> dict[str, Any]:
-    """Parse a TOML file; ConfigError (file named as `shown`) if missing or malformed."""
-    import tomllib
+def file_problem(path: Path, what: str = "file") -> str | None:
+    """Why `path` cannot be read as a file (None if it is a regular file)."""
+    try:
+        if path.is_file():
+            return None
+        if path.is_dir():
+            return f"is a directory, not a {what}"
+        if path.exists():
+            return f"is not a regular file (a device, pipe or socket), not a {what}"
+    except (OSError, ValueError) as err:
+        return f"cannot be read ({err})"
+    return "file not found"
 
-    if not path.exists():
-        raise ConfigError(shown, "", "file not found")
-    if path.is_dir():
-        raise ConfigError(shown, "", f"is a directory, not a {what}")
+
+def read_capped(path: Path, shown: str, limit: int = MAX_FILE_BYTES, what: str = "file") -> bytes:
+    """The bytes of a regular file of at most `limit` bytes; ConfigError otherwise."""
+    problem = file_problem(path, what)
+    if problem:
+        raise ConfigError(shown, "", problem)
     try:
         with path.open("rb") as fh:
-            return tomllib.load(fh)
+            data = fh.read(limit + 1)
+    except OSError as err:
+        raise ConfigError(shown, "", f"cannot read: {clip(err)}") from None
+    if len(data) > limit:
+        raise ConfigError(shown, "", f"larger than {limit / 2**20:g} MiB, not a {what}")
+    return data
+
+
+def _depth(value: Any) -> int:
+    """How deeply tables and arrays nest in `value` (iterative: no recursion limit)."""
+    deepest, stack = 0, [(value, 0)]
+    while stack:
+        v, d = stack.pop()
+        deepest = max(deepest, d)
+        if d > MAX_NESTING:
+            break
+        if isinstance(v, dict):
+            stack.extend((x, d + 1) for x in v.values())
+        elif isinstance(v, list):
+            stack.extend((x, d + 1) for x in v)
+    return deepest
+
+
+def read_toml(path: Path, shown: str, what: str = "scenario file") -> dict[str, Any]:
+    """Parse a TOML file; ConfigError (file named as `shown`) if it is missing, not a
+    regular file, larger than 1 MiB, not UTF-8, malformed or nested too deeply."""
+    import tomllib
+
+    raw = read_capped(path, shown, MAX_FILE_BYTES, what)
+    try:
+        data = tomllib.loads(raw.decode("utf-8"))
+    except UnicodeDecodeError as err:
+        raise ConfigError(shown, "", f"not UTF-8 text ({err.reason} at byte {err.start})") from None
     except tomllib.TOMLDecodeError as err:
-        raise ConfigError(shown, "", f"not valid TOML: {err}") from None
-    except (OSError, UnicodeDecodeError) as err:
-        raise ConfigError(shown, "", f"cannot read: {err}") from None
+        raise ConfigError(shown, "", f"not valid TOML: {clip(err, 200)}") from None
+    except RecursionError:
+        raise ConfigError(shown, "", f"nested more than {MAX_NESTING} levels deep") from None
+    if _depth(data) > MAX_NESTING:
+        raise ConfigError(shown, "", f"nested more than {MAX_NESTING} levels deep")
+    return data
 
 
 def _num(v: float) -> str:
-    """A number as a person writes it: 2147483648, 0.25, 1e-06."""
+    """A number as a person writes it: 2147483648, 0.25, 1e-06 (huge integers cut)."""
     if isinstance(v, int) or (math.isfinite(v) and float(v).is_integer() and abs(v) < 1e15):
-        return str(int(v))
+        text = str(int(v)) if abs(v) < 10**60 else f"{str(int(v))[:20]}... ({len(str(v))} digits)"
+        return text
     return repr(float(v))
 
 
@@ -155,6 +217,14 @@ def _check_bounds(value: float, meta: Mapping[str, Any], ctx: Context, path: str
         bound = meta.get(key)
         if bound is not None and not ok(value, bound):
             raise ctx.fail(path, f"must be {words} {_num(bound)}{unit}, got {_num(value)}")
+    if math.isinf(value):
+        return
+    # numbers the field does not bound itself are bounded all the same
+    limit = INT_LIMIT if isinstance(value, int) else FLOAT_LIMIT
+    if meta.get("le") is None and meta.get("lt") is None and value > limit:
+        raise ctx.fail(path, f"must be at most {_num(limit)}{unit}, got {_num(value)}")
+    if meta.get("ge") is None and meta.get("gt") is None and value < -limit:
+        raise ctx.fail(path, f"must be at least {_num(-limit)}{unit}, got {_num(value)}")
 
 
 def convert(tp: Any, value: Any, ctx: Context, path: str, meta: Mapping[str, Any]) -> Any:
@@ -187,6 +257,9 @@ def convert(tp: Any, value: Any, ctx: Context, path: str, meta: Mapping[str, Any
     if origin is tuple:
         if not isinstance(value, list):
             raise ctx.fail(path, f"must be an array, got {_describe(value)}")
+        if len(value) > (meta.get("max_len") or MAX_ITEMS):
+            n_max = meta.get("max_len") or MAX_ITEMS
+            raise ctx.fail(path, f"takes at most {n_max} entries, got {len(value)}")
         if len(args) == 2 and args[1] is Ellipsis:
             items = [convert(args[0], v, ctx, _join(path, i), {}) for i, v in enumerate(value)]
         else:
@@ -196,7 +269,7 @@ def convert(tp: Any, value: Any, ctx: Context, path: str, meta: Mapping[str, Any
                 convert(a, v, ctx, _join(path, i), {})
                 for i, (a, v) in enumerate(zip(args, value, strict=True))
             ]
-        n_min, n_max = meta.get("min_len"), meta.get("max_len")
+        n_min, n_max = meta.get("min_len"), meta.get("max_len") or MAX_ITEMS
         if n_min is not None and len(items) < n_min:
             raise ctx.fail(path, f"needs at least {n_min} entries, got {len(items)}")
         if n_max is not None and len(items) > n_max:
@@ -221,23 +294,33 @@ def convert(tp: Any, value: Any, ctx: Context, path: str, meta: Mapping[str, Any
     if tp is float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise ctx.fail(path, f"must be a number, got {_describe(value)}")
+        if isinstance(value, int) and abs(value) > 10**300:
+            raise ctx.fail(path, f"must be a finite number, got {_describe(value)}")
         _check_bounds(float(value), meta, ctx, path)
         return float(value)
     if tp is str:
         if not isinstance(value, str):
             raise ctx.fail(path, f"must be a string, got {_describe(value)}")
+        n_max = meta.get("max_len") or MAX_STR
+        if len(value) > n_max:
+            raise ctx.fail(
+                path, f"must be at most {n_max} characters, got {len(value)} ({clip(value)})"
+            )
         pat = meta.get("pattern")
         if pat and not re.fullmatch(pat, value):
-            raise ctx.fail(path, f"{value!r} does not match the pattern {pat}")
+            raise ctx.fail(path, f"{clip(value)} does not match the pattern {pat}")
         return value
     if tp is Path:
         if not isinstance(value, str) or not value:
             raise ctx.fail(path, f"must be a file path string, got {_describe(value)}")
-        origin = ctx.origin_of(path)
-        base = Path(origin).resolve().parent if origin != ctx.file else ctx.base_dir
-        resolved = (base / value).resolve()
-        if not resolved.exists():
-            raise ctx.fail(path, f"file not found: {value} (looked for {resolved})")
+        if len(value) > 4096 or "\0" in value:
+            raise ctx.fail(path, f"is not a usable file path: {clip(value)}")
+        resolved = (ctx.base_of(path) / value).resolve()
+        problem = file_problem(resolved)
+        if problem == "file not found":
+            raise ctx.fail(path, f"file not found: {clip(value, quote=False)} (looked for {clip(resolved, 300)})")
+        if problem:
+            raise ctx.fail(path, f"{clip(value, quote=False)} {problem}")
         return resolved
     raise TypeError(f"validator does not know the annotation {tp!r} at {path}")
 
@@ -258,9 +341,10 @@ def build(cls: type, data: Mapping[str, Any], ctx: Context, path: str = "") -> A
     }
     unknown = [k for k in data if k not in fields]
     if unknown:
-        key = unknown[0]
-        close = difflib.get_close_matches(key, list(fields), n=1, cutoff=0.6)
+        key = str(unknown[0])
+        close = difflib.get_close_matches(key[:100], list(fields), n=1, cutoff=0.6)
         hint = f" (did you mean {close[0]!r}?)" if close else ""
+        key = key if len(key) <= 80 else clip(key)
         table = f"[{path}]" if path else "the top level"
         known = ", ".join(sorted(fields))
         raise ctx.fail(_join(path, key), f"unknown key in {table}{hint}; known keys: {known}")
