@@ -20,6 +20,7 @@ import numpy as np
 
 ACTIVATIONS = ("silu", "tanh", "relu")
 MODELS_DIR = Path(__file__).resolve().parent / "models"
+MAX_POLICY_BYTES = 256 << 20  # a policy file is an MLP: far below this
 
 
 class PolicyFileError(ValueError):
@@ -92,11 +93,36 @@ def _layers(data: Any, prefix: str, path: Path) -> tuple[tuple[np.ndarray, np.nd
     return tuple(layers)
 
 
+def unpacked_bytes(path: Path) -> int:
+    """Total size of an .npz's arrays once decompressed (0 if it is not a zip archive), so a
+    small file that would unpack to gigabytes is refused before numpy reads it."""
+    import zipfile
+
+    try:
+        with zipfile.ZipFile(path) as z:
+            return sum(info.file_size for info in z.infolist())
+    except (zipfile.BadZipFile, OSError, ValueError):
+        return 0
+
+
+def safe_reason(err: BaseException) -> str:
+    """numpy's reason for refusing a file, without its hint to load pickles unsafely."""
+    text = " ".join(str(err).split())
+    if "pickle" in text.lower():
+        return "it holds pickled Python objects, which are never loaded: plain arrays only"
+    return text[:200]
+
+
 def load_policy(path: str | Path) -> PolicyWeights:
     """Read a policy file; any problem raises PolicyFileError with a clear message."""
     path = Path(path)
     if not path.is_file():
-        raise PolicyFileError(f"policy file not found: {path}")
+        what = "is a directory" if path.is_dir() else "is not a regular file"
+        raise PolicyFileError(
+            f"policy file not found: {path}" if not path.exists() else f"{path} {what}"
+        )
+    if max(path.stat().st_size, unpacked_bytes(path)) > MAX_POLICY_BYTES:
+        raise PolicyFileError(f"{path}: larger than {MAX_POLICY_BYTES >> 20} MiB, not a policy")
     try:
         with np.load(path, allow_pickle=False) as data:
             pi = _layers(data, "pi", path)
@@ -112,7 +138,7 @@ def load_policy(path: str | Path) -> PolicyWeights:
     except PolicyFileError:
         raise
     except (OSError, ValueError, KeyError, EOFError) as err:
-        raise PolicyFileError(f"{path}: not a readable policy file ({err})") from None
+        raise PolicyFileError(f"{path}: not a readable policy file ({safe_reason(err)})") from None
     if pi[-1][0].shape[1] != 2 or log_std.shape != (2,):
         raise PolicyFileError(f"{path}: the policy must output 2 actions (steer, throttle)")
     if activation not in ACTIVATIONS:

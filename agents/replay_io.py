@@ -17,6 +17,8 @@ import numpy as np
 from agents.races import RaceResult
 from cosim.track import Track
 
+MAX_REPLAY_BYTES = 1 << 30  # a 10-minute race with rays is a few tens of MiB
+
 
 @dataclass(frozen=True)
 class Replay:
@@ -96,8 +98,12 @@ def save_replay(
 
 def load_replay(path: Path) -> Replay:
     """Read a recording; ValueError with a clear message if it is not one."""
+    from agents.policy_io import safe_reason, unpacked_bytes
+
     if not path.is_file():
         raise ValueError(f"replay file not found: {path}")
+    if unpacked_bytes(path) > MAX_REPLAY_BYTES:
+        raise ValueError(f"{path}: unpacks to more than {MAX_REPLAY_BYTES >> 20} MiB")
     try:
         with np.load(path, allow_pickle=False) as d:
             meta = json.loads(str(d["meta"]))
@@ -123,7 +129,7 @@ def load_replay(path: Path) -> Replay:
                 lap_times_s=meta["lap_times_s"],
             )
     except (KeyError, ValueError, OSError, json.JSONDecodeError) as err:
-        raise ValueError(f"{path}: not a coopdrive replay ({err})") from None
+        raise ValueError(f"{path}: not a coopdrive replay ({safe_reason(err)})") from None
 
 
 def replay_path(results_dir: Path, race: int) -> Path:

@@ -36,8 +36,11 @@ def _wrap(yaw: np.ndarray) -> np.ndarray:
 
 
 def _shape(lane: Any) -> np.ndarray:
-    """A sumolib lane's shape as an (M, 2) array [m]."""
-    return np.asarray([p[:2] for p in lane.getShape()], dtype=np.float64)
+    """A sumolib lane's shape as an (M, 2) array [m]; NetworkError if not finite."""
+    shape = np.asarray([p[:2] for p in lane.getShape()], dtype=np.float64)
+    if not np.isfinite(shape).all():
+        raise NetworkError(f"lane {lane.getID()!r} has a shape with NaN or inf coordinates")
+    return shape
 
 
 def _read_net(net_file: Path) -> Any:

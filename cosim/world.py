@@ -114,7 +114,10 @@ class WorldBatch(EpisodeMixin):
                 gate_spacing_m=cfg.track.gate_spacing_m,
             )
         except (NetworkError, ValueError) as err:
-            raise ConfigError(self.file, "[track].route", str(err)) from None
+            # a fault of the file itself (not of the route through it) names [track].net
+            of_net = isinstance(err, NetworkError) and "route" not in str(err)
+            blame = "[track].net" if of_net else "[track].route"
+            raise ConfigError(self.file, blame, str(err)) from None
         self.params = vehicle_params(cfg.physics)
         check_track_fit(cfg, self.track, self.params, self.file)
         if agents is None:

@@ -14,7 +14,9 @@ from cosim.drivers import make_driver
 from cosim.dynamics import VehicleParams
 from cosim.errors import ConfigError
 from cosim.layout import draw_layout
+from cosim.observation import ObservationLayout
 from cosim.scenario.schema import ScenarioConfig
+from cosim.sensors import DEFAULT_RAY_ANGLES_DEG
 from cosim.track import Track
 
 
@@ -61,15 +63,54 @@ def check_track_fit(c: ScenarioConfig, t: Track, params: VehicleParams, file: st
             )
     if t.n_lanes < 2:
         raise ConfigError(file, "[track].route", "the AV task needs a road of at least two lanes")
+    check_traffic_fit(c, t, file)
+
+
+def check_traffic_fit(c: ScenarioConfig, t: Track, file: str) -> None:
+    """Every [[traffic.cars]] enters (and stops) on the course: SUMO would refuse it
+    mid-run ("Cannot convert position to road")."""
+    end = t.length_m - 1.0  # the last metre: the lane ends, no room to insert a car
+    for i, car in enumerate(c.traffic.cars):
+        if not 0.0 <= car.s_m <= end:
+            raise ConfigError(
+                file,
+                f"[traffic.cars[{i}]].s_m",
+                f"{car.s_m:g} m is off the course (0 to {end:.1f} m along the route)",
+            )
+        if car.stop_s_m is not None and not car.s_m <= car.stop_s_m <= end:
+            raise ConfigError(
+                file,
+                f"[traffic.cars[{i}]].stop_s_m",
+                f"{car.stop_s_m:g} m is not on the course between the car's entry "
+                f"({car.s_m:g} m) and {end:.1f} m",
+            )
+
+
+def observation_size(cfg: ScenarioConfig) -> int:
+    """Length of every vehicle's observation vector in worlds of `cfg`."""
+    n_rays = len(cfg.sensors.ray_angles_deg or DEFAULT_RAY_ANGLES_DEG)
+    return ObservationLayout(n_rays, cfg.v2v.partner_slots).dim
 
 
 def check_driver_options(cfg: ScenarioConfig, agents: Sequence[str], file: str) -> None:
-    """Build each driver once so that bad driver_options fail before anything runs."""
+    """Build each driver once so that bad driver_options fail before anything runs; a
+    driver with an `observation_size` (a trained policy) must take the scenario's."""
+    dim = observation_size(cfg)
     for i, v in enumerate(cfg.vehicles):
         if v.name in agents:
             continue
         try:
-            make_driver(v.driver, v.driver_options)
+            driver = make_driver(v.driver, v.driver_options)
         except (ValueError, KeyError, TypeError) as err:
             msg = err.args[0] if err.args else str(err)
             raise ConfigError(file, f"[vehicles[{i}]].driver_options", str(msg)) from None
+        need = getattr(driver, "observation_size", None)
+        if need is not None and need != dim:
+            n_rays = len(cfg.sensors.ray_angles_deg or DEFAULT_RAY_ANGLES_DEG)
+            raise ConfigError(
+                file,
+                f"[vehicles[{i}]].driver_options",
+                f"the {v.driver} driver takes {need} observations, the scenario gives {dim} "
+                f"({n_rays} rays, partner_slots = {cfg.v2v.partner_slots}); use a model "
+                "trained with these sensors and V2V slots",
+            )

@@ -40,14 +40,14 @@ def check_scenario(cfg: ScenarioConfig, gui: bool = False) -> WorldBatch:
 
     if gui and not os.environ.get("DISPLAY"):
         raise CoopDriveError("--gui needs a display (DISPLAY is not set); run without --gui")
-    probe = WorldBatch(cfg, 1, agents=())  # validates; SUMO is not started
+    probe = WorldBatch(cfg, 1)  # validates (driver 'agent': the caller acts); no SUMO yet
     if cfg.population is not None:
         try:
             people = participants(cfg)
         except ValueError as err:
             raise ConfigError(str(cfg.file), "[population]", str(err)) from None
         for number, preset in people:
-            WorldBatch(with_participant(cfg, number, preset), 1, agents=())
+            WorldBatch(with_participant(cfg, number, preset), 1)
     return probe
 
 

@@ -40,6 +40,11 @@ class PolicyDriver:
         self.path = path
         self.weights = policy_from_file(path)
 
+    @property
+    def observation_size(self) -> int:
+        """Length of the observation the policy takes (checked against the scenario)."""
+        return self.weights.obs_dim
+
     def reset(self, ctx: DriverContext) -> None:
         """Nothing to prepare (the policy is stateless)."""
 

@@ -55,8 +55,9 @@ def _load_raw(path: Path, shown: str, depth: int, origins: dict[str, str]) -> di
         raise ConfigError(shown, "extends", f"not a usable path: {clip(err)}") from None
     problem = file_problem(parent_path, "scenario file")
     if problem == "file not found":
+        looked = clip(parent_path, 300)
         raise ConfigError(
-            shown, "extends", f"file not found: {clip(parent, quote=False)} (looked for {clip(parent_path, 300)})"
+            shown, "extends", f"file not found: {clip(parent, quote=False)} (looked for {looked})"
         )
     if problem:
         raise ConfigError(shown, "extends", f"{clip(parent, quote=False)} {problem}")
@@ -82,7 +83,29 @@ def load_scenario(path: str | Path, overrides: Mapping[str, Any] | None = None) 
     _cross_check(cfg, ctx)
     from dataclasses import replace
 
-    return replace(cfg, file=path.resolve())
+    return replace(cfg, vehicles=_resolve_option_paths(cfg, ctx), file=path.resolve())
+
+
+def _resolve_option_paths(cfg: ScenarioConfig, ctx: Context) -> tuple:
+    """Driver options named ``*_path`` (e.g. ``model_path``) are files relative to the
+    scenario file that sets them, as every path of a scenario: made absolute here."""
+    from dataclasses import replace
+    from types import MappingProxyType
+
+    out = []
+    for i, v in enumerate(cfg.vehicles):
+        opts = dict(v.driver_options)
+        for key, value in opts.items():
+            if key.endswith("_path") and isinstance(value, str) and value and "\0" not in value:
+                try:
+                    p = Path(value).expanduser()
+                except RuntimeError:  # ~user that does not exist: the driver says so
+                    continue
+                if not p.is_absolute():
+                    base = ctx.base_of(f"vehicles[{i}].driver_options.{key}")
+                    opts[key] = str((base / p).resolve())
+        out.append(replace(v, driver_options=MappingProxyType(opts)))
+    return tuple(out)
 
 
 def _cross_check(cfg: ScenarioConfig, ctx: Context) -> None:

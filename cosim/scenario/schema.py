@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
 
-from cosim.scenario.validate import spec
+from cosim.scenario.validate import FieldError, spec
 
 NAME_PATTERN = r"[a-z][a-z0-9_]{0,31}"
 
@@ -212,8 +212,8 @@ class ObstacleConfig:
                 f"s_range_m: must be [low, high] with high > low, got [{lo:g}, {hi:g}]"
             )
         if self.mode == "fixed" and not self.placements:
-            raise ValueError(
-                "placements: mode = 'fixed' needs at least one [[obstacles.placements]]"
+            raise FieldError(
+                "placements", "mode = 'fixed' needs at least one [[obstacles.placements]]", "mode"
             )
 
 

@@ -65,6 +65,15 @@ def spec(
     return dataclasses.field(default=default, metadata=meta)
 
 
+class FieldError(ValueError):
+    """A cross-field check of a config dataclass failed: `field` is wrong, and the file to
+    name is the one that set `blame` (a sibling field that made `field` necessary)."""
+
+    def __init__(self, field: str, problem: str, blame: str | None = None) -> None:
+        super().__init__(f"{field}: {problem}")
+        self.field, self.problem, self.blame = field, problem, blame
+
+
 class Context:
     """Where a value came from: the file to name in errors and the folder for paths."""
 
@@ -318,7 +327,8 @@ def convert(tp: Any, value: Any, ctx: Context, path: str, meta: Mapping[str, Any
         resolved = (ctx.base_of(path) / value).resolve()
         problem = file_problem(resolved)
         if problem == "file not found":
-            raise ctx.fail(path, f"file not found: {clip(value, quote=False)} (looked for {clip(resolved, 300)})")
+            shown, looked = clip(value, quote=False), clip(resolved, 300)
+            raise ctx.fail(path, f"file not found: {shown} (looked for {looked})")
         if problem:
             raise ctx.fail(path, f"{clip(value, quote=False)} {problem}")
         return resolved
@@ -357,6 +367,9 @@ def build(cls: type, data: Mapping[str, Any], ctx: Context, path: str = "") -> A
             raise ctx.fail(sub, "is required but missing")
     try:
         return cls(**kwargs)
+    except FieldError as err:
+        blame = _join(path, err.blame) if err.blame else None
+        raise ctx.fail(_join(path, err.field), err.problem, blame=blame) from None
     except ValueError as err:
         # a cross-field check says "field: problem"; name that field (and its file)
         msg = str(err)
