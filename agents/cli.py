@@ -44,7 +44,10 @@ def _parser() -> argparse.ArgumentParser:
         help="run the races of a scenario and write per-lap results and a trajectory plot",
         description="Run the races of a scenario: each race starts every vehicle at the start "
         "line and ends when all have finished or the time limit is reached. Prints a per-lap "
-        "table and writes results.csv, results.json and trajectories.png into --out.",
+        "table and writes results.csv, results.json and trajectories.png into --out. Each race "
+        "is stored in OUT/races/ as it ends: after an interruption (exit 130), the same command "
+        "with --resume runs only the rest. Exit status: 0 done, 1 runtime failure (SUMO died, "
+        "I/O), 2 bad input (nothing written), 130 interrupted.",
     )
     run.add_argument(
         "scenario", help="scenario file (TOML), e.g. scenarios/stage4_bidirectional.toml"
@@ -58,6 +61,19 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     run.add_argument(
         "--no-record", action="store_true", help="do not write replays/race_NNNN.npz recordings"
+    )
+    again = run.add_mutually_exclusive_group()
+    again.add_argument(
+        "--resume",
+        action="store_true",
+        help="continue the interrupted run in --out: only the races not yet stored there run "
+        "(same results as an uninterrupted run)",
+    )
+    again.add_argument(
+        "--force",
+        action="store_true",
+        help="replace what an earlier run wrote into --out (a non-empty --out is refused "
+        "otherwise)",
     )
     run.set_defaults(func=_cmd_run)
 
@@ -136,6 +152,9 @@ def _parser() -> argparse.ArgumentParser:
         "--out", default=None, help="output folder (default: runs/drive_<scenario name>)"
     )
     drive.add_argument("--rays", action="store_true", help="draw the vehicles' rays")
+    drive.add_argument(
+        "--force", action="store_true", help="replace what an earlier run wrote into --out"
+    )
     drive.add_argument(
         "--speed", type=float, default=1.0, help="time scale: 0.5 = half speed (default: 1)"
     )
@@ -267,11 +286,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(one_line(f"coopdrive: {kind}: {err}"), file=sys.stderr)
         return status
     except KeyboardInterrupt:
-        print(
-            "coopdrive: interrupted (exit 130); finished races are kept, run the same "
-            "command with --resume to continue",
-            file=sys.stderr,
-        )
+        print("coopdrive: interrupted (exit 130)", file=sys.stderr)
         return EXIT_INTERRUPTED
     except OSError as err:  # disk full, permissions, a vanished folder
         print(one_line(f"coopdrive: failed: I/O error: {err}; nothing else was changed"),

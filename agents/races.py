@@ -222,12 +222,17 @@ def run_races(
     record: bool = True,
     record_rays: bool = False,
     on_step: Callable[[WorldBatch], None] | None = None,
+    skip: frozenset[int] | set[int] = frozenset(),
+    keep: bool = True,
 ) -> list[RaceResult]:
     """Run the races of `cfg` in this process (one SUMO at a time), in order.
 
     Without a population: `laps` races. With one: `laps` races per participant, race
     numbers running on across participants. `fcd_dir` gets SUMO's --fcd-output per race.
-    `on_step(world)` is called after every step of every race (see `run_race`).
+    `on_step(world)` is called after every step of every race (see `run_race`). Races
+    numbered in `skip` (0-based) are not run (already done: every race restarts SUMO
+    from its own seed, so the others come out the same). `keep = False`: the results
+    are only handed to `on_race`, not kept in memory (the returned list is empty).
     """
     groups: list[tuple[ScenarioConfig, int, str]] = [(cfg, 0, "")]
     if cfg.population is not None:
@@ -235,9 +240,12 @@ def run_races(
     seeds = race_seeds(seed, laps * len(groups))
     results: list[RaceResult] = []
     for g, (gcfg, number, skill) in enumerate(groups):
+        todo = [k for k in range(laps) if g * laps + k not in skip]
+        if not todo:
+            continue
         world = WorldBatch(gcfg, 1, agents=(), gui=gui)
         try:
-            for k in range(laps):
+            for k in todo:
                 i = g * laps + k
                 if fcd_dir is not None:
                     fcd_dir.mkdir(parents=True, exist_ok=True)
@@ -253,7 +261,8 @@ def run_races(
                         else r
                         for r in res.records
                     ]
-                results.append(res)
+                if keep:
+                    results.append(res)
                 if on_race is not None:
                     on_race(res)
         finally:

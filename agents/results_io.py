@@ -10,6 +10,7 @@ from __future__ import annotations
 import csv
 import io
 import json
+import math
 import os
 from dataclasses import asdict, fields
 from pathlib import Path
@@ -29,13 +30,29 @@ def atomic_write_text(path: Path, text: str) -> None:
     os.replace(tmp, path)
 
 
+def finite(value: Any) -> Any:
+    """`value` with every NaN or infinite float (at any depth) replaced by None."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: finite(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [finite(v) for v in value]
+    return value
+
+
+def strict_json(doc: Any, **kw: Any) -> str:
+    """JSON text that strict parsers accept: no NaN / Infinity (they become null)."""
+    return json.dumps(finite(doc), allow_nan=False, **kw)
+
+
 def _fmt(value: Any) -> str:
     if value is None:
         return ""
     if isinstance(value, bool):
         return "1" if value else "0"
     if isinstance(value, float):
-        return f"{value:.3f}"
+        return f"{value:.3f}" if math.isfinite(value) else ""  # no inf / nan in a CSV
     return str(value)
 
 
@@ -98,7 +115,7 @@ def results_json(results: list[RaceResult], meta: dict[str, Any]) -> str:
             for r in results
         ],
     }
-    return json.dumps(doc, indent=2) + "\n"
+    return strict_json(doc, indent=2) + "\n"
 
 
 def lap_table(results: list[RaceResult]) -> str:

@@ -159,14 +159,16 @@ def drive_command(args: argparse.Namespace) -> int:
     cfg = keyboard_scenario(cfg, vehicle)
     refuse_agents(cfg, args.scenario, "`drive` needs a driver for every other vehicle")
     out = Path(args.out) if args.out else Path("runs") / f"drive_{cfg.name}"
-    if out.exists() and not out.is_dir():
-        raise ConfigError("command line", "--out", f"{out} exists and is not a folder")
+    from agents.run_store import check_out_folder, clear_out
+
+    check_out_folder(out)
     if not has_display():
         raise CoopDriveError(
             "drive needs a display (DISPLAY is not set); run it on a desktop, or set "
             "SDL_VIDEODRIVER=dummy to drive blind"
         )
     probe = check_scenario(cfg)
+    clear_out(out, force=getattr(args, "force", False))
     colour_map = vehicle_colours(list(cfg.vehicle_names), {v.name: v.color for v in cfg.vehicles})
     colours = tuple(colour_map[n] for n in cfg.vehicle_names)
     me = cfg.vehicle_names.index(vehicle)

@@ -55,7 +55,7 @@ def evaluate_command(args: argparse.Namespace) -> int:
 
     from agents.evaluation.matrix import load_matrix
     from agents.evaluation.results import ResultStore, lock_folder, summarise_cells, summary_table
-    from agents.results_io import atomic_write_text
+    from agents.results_io import atomic_write_text, strict_json
 
     matrix = load_matrix(args.matrix)
     workers = matrix.workers if args.workers is None else args.workers
@@ -71,6 +71,9 @@ def evaluate_command(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else Path("runs") / "eval" / matrix.name
     if out.exists() and not out.is_dir():
         raise ConfigError("command line", "--out", f"{out} exists and is not a folder")
+    from agents.run_store import check_out_folder
+
+    check_out_folder(out)
 
     out.mkdir(parents=True, exist_ok=True)
     lock = lock_folder(out)
@@ -103,7 +106,7 @@ def evaluate_command(args: argparse.Namespace) -> int:
             run_local(todo, cells, workers, str(out), on_row)
         bar.close()
         summary = summarise_cells(matrix, store.rows)
-        atomic_write_text(out / "summary.json", json.dumps(summary, indent=1) + "\n")
+        atomic_write_text(out / "summary.json", strict_json(summary, indent=1) + "\n")
     finally:
         store.close()
         lock.close()

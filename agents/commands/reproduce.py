@@ -292,6 +292,9 @@ def reproduce_command(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise ConfigError("command line", "--out", f"{out} exists and is not a folder")
+    from agents.run_store import check_out_folder
+
+    check_out_folder(out)
     models = parse_models(args.models)
     training = Path(args.training) if args.training else _shipped_training()
     if training is not None:

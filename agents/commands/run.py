@@ -4,6 +4,7 @@ and a recording of every race for `coopdrive replay`."""
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import subprocess
 import sys
@@ -73,31 +74,17 @@ def replay_saver(
     return save
 
 
-def write_results(
-    out: Path,
+def run_meta(
     cfg: ScenarioConfig,
-    results: list[RaceResult],
     *,
     scenario_file: str,
     laps: int,
     seed: int,
-    track: Track,
-    colours: dict[str, str],
-    recorded: bool,
     meta_extra: dict[str, Any] | None = None,
-) -> None:
-    """Write results.csv, results.json and trajectories.png into `out`; print the per-lap
-    table, the summary and what was written (shared by `run` and `drive`)."""
-    from agents.plots import plot_trajectories
-    from agents.results_io import (
-        atomic_write_text,
-        lap_table,
-        results_csv,
-        results_json,
-        summary_text,
-    )
-
-    meta = {
+) -> dict[str, Any]:
+    """The `meta` block of results.json: the run's settings (no wall time, no dates: the
+    same run writes the same bytes)."""
+    return {
         "scenario": cfg.name,
         "scenario_file": scenario_file,
         "laps": laps,
@@ -117,8 +104,36 @@ def write_results(
         if cfg.population is None
         else vars(cfg.population) | {"behaviours": list(cfg.population.behaviours)},
     } | dict(meta_extra or {})
+
+
+def write_tables(out: Path, results: list[RaceResult], meta: dict[str, Any]) -> None:
+    """Write results.csv and results.json (atomically) for the races in `results`."""
+    from agents.results_io import atomic_write_text, results_csv, results_json
+
     atomic_write_text(out / "results.csv", results_csv(results))
     atomic_write_text(out / "results.json", results_json(results, meta))
+
+
+def write_results(
+    out: Path,
+    cfg: ScenarioConfig,
+    results: list[RaceResult],
+    *,
+    scenario_file: str,
+    laps: int,
+    seed: int,
+    track: Track,
+    colours: dict[str, str],
+    recorded: bool,
+    meta_extra: dict[str, Any] | None = None,
+) -> None:
+    """Write results.csv, results.json and trajectories.png into `out`; print the per-lap
+    table, the summary and what was written (shared by `run` and `drive`)."""
+    from agents.plots import plot_trajectories
+    from agents.results_io import lap_table, summary_text
+
+    meta = run_meta(cfg, scenario_file=scenario_file, laps=laps, seed=seed, meta_extra=meta_extra)
+    write_tables(out, results, meta)
     plot_trajectories(
         track,
         results,
@@ -158,9 +173,11 @@ def refuse_agents(cfg: ScenarioConfig, scenario: str | Path, why: str) -> None:
 
 
 def run_command(args: argparse.Namespace) -> int:
-    """Validate everything first, then race, then write the outputs."""
+    """Validate everything (the output folder too), then race, storing each race as it
+    ends, then write the outputs from the stored races (`agents.run_store`)."""
     from tqdm import tqdm
 
+    from agents import run_store
     from agents.plots import vehicle_colours
     from agents.races import participants, run_races
 
@@ -170,34 +187,68 @@ def run_command(args: argparse.Namespace) -> int:
     seed = cfg.seed if args.seed is None else args.seed
     check_laps_and_seed(laps, seed)
     refuse_agents(cfg, args.scenario, "`run` needs a driver for every vehicle")
+    keys = [v.name for v in cfg.vehicles if v.driver == "keyboard"]
+    if keys:
+        raise ConfigError(
+            str(args.scenario), "vehicles", f"{keys} have driver 'keyboard', which reads the "
+            "keys of the `coopdrive drive` window; drive this scenario with `coopdrive drive`",
+        )  # fmt: skip
     gui = bool(args.gui or cfg.sumo.gui)
     out = Path(args.out) if args.out else Path("runs") / cfg.name
-    if out.exists() and not out.is_dir():
-        raise ConfigError("command line", "--out", f"{out} exists and is not a folder")
+    run_store.check_out_folder(out)
     probe = check_scenario(cfg, gui)
+    record = not args.no_record
+    identity = run_store.run_identity(
+        cfg, laps=laps, seed=seed, record=record, scenario_file=str(args.scenario)
+    )
+    force, resume = getattr(args, "force", False), getattr(args, "resume", False)
+    done = run_store.prepare_out(out, identity, force=force, resume=resume)
+    if resume and done:
+        identity["scenario_file"] = run_store.read_identity(out).get(
+            "scenario_file", identity["scenario_file"]
+        )  # the results name the file as the first part of the run did
+    out.mkdir(parents=True, exist_ok=True)
+    run_store.write_identity(out, identity)
 
     groups = max(1, len(participants(cfg))) if cfg.population else 1
     total = laps * groups
+    done = {i for i in done if i < total}
     what = f"{laps} races x {groups} participants" if cfg.population else f"{laps} races"
-    print(f"{cfg.name}: {cfg.description} - {what}, seed {seed}", file=sys.stderr)
+    resumed = f", {len(done)} done before" if done else ""
+    print(f"{cfg.name}: {one_line_of(cfg.description)} - {what}, seed {seed}{resumed}",
+          file=sys.stderr)  # fmt: skip
     colours = vehicle_colours(list(cfg.vehicle_names), {v.name: v.color for v in cfg.vehicles})
-    record = not args.no_record
     save = replay_saver(out, cfg, probe, colours)
+    meta = run_meta(cfg, scenario_file=identity["scenario_file"], laps=laps, seed=seed)
+    tables = _TableWriter(out, meta, run_store.load_races(out, done) if done else [])
 
     def saved(result: RaceResult) -> None:
-        bar.update(1)
         if record:
             save(result)
+        run_store.save_race(out, result)  # from here on the race counts as done
+        tables.add(result)
+        bar.update(1)
 
-    bar = tqdm(total=total, unit="race", disable=args.quiet, file=sys.stderr)
+    bar = tqdm(total=total, initial=len(done), unit="race", disable=args.quiet, file=sys.stderr)
     fcd = out / "fcd" if cfg.sumo.fcd_output else None
-    results = run_races(cfg, laps, seed, gui=gui, fcd_dir=fcd, on_race=saved, record_rays=record)
+    interruptible()
+    try:
+        run_races(cfg, laps, seed, gui=gui, fcd_dir=fcd, on_race=saved, record_rays=record,
+                  skip=done, keep=False)  # fmt: skip
+    except KeyboardInterrupt:
+        bar.close()
+        tables.flush()
+        n = len(run_store.finished_races(out))
+        print(f"interrupted: {n} of {total} races are stored in {out}; run the same command "
+              "with --resume to finish the others", file=sys.stderr)  # fmt: skip
+        raise
     bar.close()
+    results = run_store.load_races(out, range(total))
     write_results(
         out,
         cfg,
         results,
-        scenario_file=str(args.scenario),
+        scenario_file=identity["scenario_file"],
         laps=laps,
         seed=seed,
         track=probe.track,
@@ -205,3 +256,58 @@ def run_command(args: argparse.Namespace) -> int:
         recorded=record,
     )
     return 0
+
+
+def interruptible() -> None:
+    """SIGINT and SIGTERM end the run as Ctrl-C does (finished races kept, exit 130), even
+    when the shell started us with SIGINT ignored (a background job of a script)."""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        return
+
+    def stop(signum: int, frame: Any) -> None:
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    signal.signal(signal.SIGTERM, stop)
+
+
+def one_line_of(text: str, limit: int = 200) -> str:
+    """`text` flattened to one line of at most `limit` characters (for the console)."""
+    from cosim.errors import one_line
+
+    return one_line(text, limit)
+
+
+class _TableWriter:
+    """Keeps results.csv / results.json up to date while races end: rewritten after each
+    race, at most every few seconds for long runs (and at the end)."""
+
+    def __init__(self, out: Path, meta: dict[str, Any], done: list[RaceResult]):
+        import time
+
+        self.out, self.meta = out, meta
+        # records only: the tables need no trajectories
+        self.results = [_light(r) for r in done]
+        self._clock = time.monotonic
+        self._last = -math.inf
+
+    def add(self, result: RaceResult) -> None:
+        """Count a finished race; rewrite the tables if the last write is old enough."""
+        self.results.append(_light(result))
+        if self._clock() - self._last >= (0.0 if len(self.results) <= 200 else 5.0):
+            self.flush()
+
+    def flush(self) -> None:
+        """Rewrite the tables now (races in race order)."""
+        self.results.sort(key=lambda r: r.race)
+        write_tables(self.out, self.results, self.meta)
+        self._last = self._clock()
+
+
+def _light(result: RaceResult) -> RaceResult:
+    from dataclasses import replace
+
+    return replace(result, trajectories={}, rays=None, sumo_cars=result.sumo_cars[:0])

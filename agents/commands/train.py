@@ -62,6 +62,9 @@ def train_command(args: argparse.Namespace) -> int:
                     f"{st.trainee!r} is not a vehicle of {getattr(st, key).name}",
                 )
     out = Path(args.out) if args.out else Path("runs") / "train" / cfg.name
+    from agents.run_store import check_out_folder
+
+    check_out_folder(out)
     if args.stage > 1:
         prev = out / cfg.stages[args.stage - 2].name / "policy.npz"
         if not prev.exists():

@@ -124,7 +124,7 @@ def test_trajectories_png(stage4_run) -> None:
     assert width >= 300 and height >= 200
     assert len(data) > 20_000
     assert sorted(p.name for p in out.iterdir()) == [
-        "replays", "results.csv", "results.json", "trajectories.png"
+        "races", "replays", "results.csv", "results.json", "run.json", "trajectories.png"
     ]  # fmt: skip
     assert sorted(p.name for p in (out / "replays").iterdir()) == [
         "race_0001.npz", "race_0002.npz"

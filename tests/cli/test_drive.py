@@ -180,5 +180,5 @@ def test_run_refuses_a_keyboard_vehicle(tmp_path, capsys) -> None:
     out = tmp_path / "run"
     assert main(["run", str(scenario), "--laps", "1", "--out", str(out), "--quiet"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 2 and "coopdrive drive" in err[1]  # the run's banner, then the error
+    assert len(err) == 1 and "coopdrive drive" in err[0]  # refused before anything runs
     assert not out.exists()
