@@ -4,15 +4,16 @@ and a recording of every race for `coopdrive replay`."""
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
 import os
 import subprocess
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from cosim.errors import ConfigError, CoopDriveError
+from cosim.errors import ConfigError, CoopDriveError, SimulationError
 from cosim.scenario.loader import load_scenario
 from cosim.scenario.schema import ScenarioConfig
 from cosim.world import WorldBatch
@@ -231,17 +232,26 @@ def run_command(args: argparse.Namespace) -> int:
 
     bar = tqdm(total=total, initial=len(done), unit="race", disable=args.quiet, file=sys.stderr)
     fcd = out / "fcd" if cfg.sumo.fcd_output else None
-    interruptible()
     try:
-        run_races(cfg, laps, seed, gui=gui, fcd_dir=fcd, on_race=saved, record_rays=record,
-                  skip=done, keep=False)  # fmt: skip
+        with interruptible():
+            run_races(cfg, laps, seed, gui=gui, fcd_dir=fcd, on_race=saved,
+                      record_rays=record, skip=done, keep=False)  # fmt: skip
     except KeyboardInterrupt:
         bar.close()
-        tables.flush()
-        n = len(run_store.finished_races(out))
+        stored = run_store.finished_races(out)
+        tables.results = [_light(r) for r in run_store.load_races(out, stored)]
+        tables.flush()  # the tables hold every stored race
+        n = len(stored)
         print(f"interrupted: {n} of {total} races are stored in {out}; run the same command "
               "with --resume to finish the others", file=sys.stderr)  # fmt: skip
         raise
+    except SimulationError as err:  # SUMO died: a runtime failure (exit 1), not bad input
+        bar.close()
+        n = len(run_store.finished_races(out))
+        raise SimulationError(
+            f"{err} (runtime failure; {n} of {total} races are stored in {out}: run the same "
+            "command with --resume to finish the others)"
+        ) from None
     bar.close()
     results = run_store.load_races(out, range(total))
     write_results(
@@ -258,20 +268,28 @@ def run_command(args: argparse.Namespace) -> int:
     return 0
 
 
-def interruptible() -> None:
-    """SIGINT and SIGTERM end the run as Ctrl-C does (finished races kept, exit 130), even
-    when the shell started us with SIGINT ignored (a background job of a script)."""
+@contextlib.contextmanager
+def interruptible() -> Iterator[None]:
+    """While inside: SIGINT and SIGTERM end the run as Ctrl-C does (finished races kept,
+    exit 130), even when the shell started us with SIGINT ignored (a background job of a
+    script). The previous handlers come back on the way out."""
     import signal
     import threading
 
     if threading.current_thread() is not threading.main_thread():
+        yield
         return
 
     def stop(signum: int, frame: Any) -> None:
         raise KeyboardInterrupt
 
-    signal.signal(signal.SIGINT, signal.default_int_handler)
-    signal.signal(signal.SIGTERM, stop)
+    old_int = signal.signal(signal.SIGINT, signal.default_int_handler)
+    old_term = signal.signal(signal.SIGTERM, stop)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, old_int)
+        signal.signal(signal.SIGTERM, old_term)
 
 
 def one_line_of(text: str, limit: int = 200) -> str:
