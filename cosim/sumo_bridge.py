@@ -270,6 +270,16 @@ class SumoBridge(VehicleCommands):
         """True between start() and close()."""
         return self._api is not None
 
+    def sumo_loaded(self) -> bool:
+        """True if SUMO itself still holds a simulation (False when it was closed behind
+        this bridge, or is too broken to answer)."""
+        if self._api is None:
+            return False
+        try:
+            return bool(self._api.simulation.isLoaded())
+        except Exception:
+            return False
+
     @property
     def step_count(self) -> int:
         """SUMO steps done since start()/reset()."""

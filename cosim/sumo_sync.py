@@ -13,9 +13,11 @@ from pathlib import Path
 
 import numpy as np
 
+from cosim.errors import SimulationError
 from cosim.netcopy import replicate_network
 from cosim.sumo_bridge import SumoBridge
 
+_CHECK_EVERY = 64  # steps between full checks that SUMO still holds our obstacles
 AV_TYPE = "coop_av"
 OBSTACLE_TYPE = "coop_obstacle"
 HUMAN_TYPE = "coop_human"
@@ -79,6 +81,7 @@ class SumoSync:
         self._exclude: frozenset[str] = frozenset()
         self._world_of: dict[str, int] = {}
         self._obstacle_serial = 0
+        self._steps = 0
 
     # -- lifecycle -------------------------------------------------------------------
     def start(self, seed: int) -> None:
@@ -177,11 +180,14 @@ class SumoSync:
         assert self.bridge is not None
         if not ids:
             return
-        if self.n_worlds == 1:  # one world: its copy is the network itself (offset 0)
-            self.bridge.move_controlled(ids, x, y, yaw)
-            return
-        sx, sy = self.to_sumo(world, x, y)
-        self.bridge.move_controlled(ids, sx, sy, yaw)
+        try:
+            if self.n_worlds == 1:  # one world: its copy is the network itself (offset 0)
+                self.bridge.move_controlled(ids, x, y, yaw)
+                return
+            sx, sy = self.to_sumo(world, x, y)
+            self.bridge.move_controlled(ids, sx, sy, yaw)
+        except SimulationError as err:
+            raise self._explained(err) from None
 
     # -- obstacles -------------------------------------------------------------------
     def set_obstacles(self, world: int, boxes: np.ndarray) -> list[str]:
@@ -224,12 +230,46 @@ class SumoSync:
     def step(self) -> None:
         """Advance SUMO by one control step."""
         assert self.bridge is not None
-        self.bridge.step()
+        try:
+            self.bridge.step()
+        except SimulationError as err:
+            raise self._explained(err) from None
+
+    def _explained(self, err: SimulationError) -> SimulationError:
+        """`err`, or a clearer one when SUMO itself is gone (closed or crashed mid-run)."""
+        if self.bridge is not None and self.bridge.sumo_loaded():
+            return err
+        return SimulationError(
+            "SUMO is no longer running (closed or crashed during the race; the world cannot "
+            f"go on): {err}"
+        )
+
+    def check_obstacles(self) -> None:
+        """SimulationError naming the obstacles SUMO no longer holds (removed behind our
+        back: SUMO's cars would drive through boxes that the AVs still see and hit)."""
+        assert self.bridge is not None
+        present = set(self.bridge.vehicle_ids())
+        for w, ids in self._obstacles.items():
+            lost = [o for o in ids if o not in present]
+            if lost:
+                raise SimulationError(
+                    f"SUMO lost obstacle(s) {lost} of world {w}: the world has {len(ids)} "
+                    f"boxes, SUMO {len(ids) - len(lost)} (removed by another TraCI client?)"
+                )
 
     def read_cars(self) -> SumoCars:
-        """SUMO's own vehicles (not controlled, not obstacles) in local coordinates."""
+        """SUMO's own vehicles (not controlled, not obstacles) in local coordinates.
+
+        Also checks, cheaply, that SUMO still holds our obstacles: fewer vehicles than ours
+        in the count SUMO returns, or every `_CHECK_EVERY` steps, a full look."""
         assert self.bridge is not None
-        if self.bridge.vehicle_count() == len(self._exclude):
+        count = self.bridge.vehicle_count()
+        self._steps += 1
+        if count < len(self._exclude) or (
+            self._steps % _CHECK_EVERY == 0 and any(self._obstacles.values())
+        ):
+            self.check_obstacles()
+        if count == len(self._exclude):
             return SumoCars.empty()  # only ours are in the network: nothing to read
         v = self.bridge.read_vehicles(self._exclude)
         if not v.ids:

@@ -295,6 +295,10 @@ class VehicleCommands:
         """How many vehicles are in the network now (one cheap call)."""
         return int(self._require_live().vehicle.getIDCount())
 
+    def vehicle_ids(self) -> tuple[str, ...]:
+        """Ids of every vehicle in the network now."""
+        return tuple(self._require_live().vehicle.getIDList())
+
     def read_vehicles(self, exclude: frozenset[str] = frozenset()) -> SumoVehicles:
         """Every vehicle in the network not in `exclude` (pass the controlled ids), as
         centre poses in our convention (vehicles not yet inserted are left out). Direct
