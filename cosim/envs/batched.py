@@ -13,7 +13,13 @@ from pathlib import Path
 
 import numpy as np
 
-from cosim.envs.common import action_space, as_config, observation_space, vehicle_info
+from cosim.envs.common import (
+    action_array,
+    action_space,
+    as_config,
+    observation_space,
+    vehicle_info,
+)
 from cosim.scenario.schema import ScenarioConfig
 from cosim.world import WorldBatch
 
@@ -46,7 +52,10 @@ class BatchedCore:
 
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[dict]]:
         """One step of every world: (obs (B, d), reward (B,), done (B,), infos)."""
-        acts = np.asarray(actions, dtype=np.float64).reshape(self.n_worlds, 1, 2)
+        shape = (self.n_worlds, 2)
+        acts = action_array(actions, shape, f"actions of {self.n_worlds} worlds").reshape(
+            self.n_worlds, 1, 2
+        )
         res = self.world.step(acts)
         rew = res.reward[:, self.slot].astype(np.float32)
         term = res.done[:, self.slot]

@@ -29,6 +29,25 @@ def action_space() -> spaces.Box:
     return spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
 
 
+def action_array(action: object, shape: tuple[int, ...], what: str) -> np.ndarray:
+    """`action` as float64 of exactly `shape` (steering, throttle last); ValueError saying
+    the expected shape otherwise (numpy would reshape a wrong one silently, or fail
+    with its own words)."""
+    try:
+        arr = np.asarray(action, dtype=np.float64)
+    except (TypeError, ValueError) as err:
+        raise ValueError(
+            f"{what}: expected numbers of shape {shape} (steer, throttle), got "
+            f"{type(action).__name__} ({str(err)[:80]})"
+        ) from None
+    if arr.shape != shape:
+        raise ValueError(
+            f"{what}: expected an array of shape {shape} (steer, throttle), got shape "
+            f"{arr.shape}"
+        )
+    return arr
+
+
 def vehicle_info(world, w: int, v: int, result=None) -> dict:
     """The info dict of vehicle v of world w: reward terms, status, progress, lap time."""
     from cosim.world import FINISHED, STATUS_NAMES

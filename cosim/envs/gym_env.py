@@ -15,10 +15,15 @@ from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
-import numpy as np
 
 from cosim.drivers import AGENT
-from cosim.envs.common import action_space, as_config, observation_space, vehicle_info
+from cosim.envs.common import (
+    action_array,
+    action_space,
+    as_config,
+    observation_space,
+    vehicle_info,
+)
 from cosim.scenario.schema import ScenarioConfig
 from cosim.world import WorldBatch
 
@@ -70,7 +75,7 @@ class CoopDriveEnv(gym.Env):
         """Apply (steer, throttle); returns obs, reward, terminated, truncated, info."""
         if self._over:
             raise RuntimeError("the episode is over: call reset() first")
-        act = np.asarray(action, dtype=np.float64).reshape(1, 1, 2)
+        act = action_array(action, (2,), f"action of {self.trainee!r}").reshape(1, 1, 2)
         res = self.world.step(act)
         terminated = bool(res.done[0, self.slot])
         truncated = bool(res.truncated[0]) and not terminated

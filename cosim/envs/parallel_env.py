@@ -14,7 +14,13 @@ from typing import Any
 import numpy as np
 from pettingzoo import ParallelEnv
 
-from cosim.envs.common import action_space, as_config, observation_space, vehicle_info
+from cosim.envs.common import (
+    action_array,
+    action_space,
+    as_config,
+    observation_space,
+    vehicle_info,
+)
 from cosim.scenario.schema import ScenarioConfig
 from cosim.world import WorldBatch
 
@@ -64,13 +70,23 @@ class CoopDriveParallelEnv(ParallelEnv):
         """Apply every live agent's action; returns obs, rewards, terms, truncs, infos."""
         if not self.agents:
             raise RuntimeError("no live agents: call reset() first")
+        if not isinstance(actions, dict):
+            raise ValueError(
+                f"actions must be a dict agent name -> (steer, throttle), got "
+                f"{type(actions).__name__}; agents: {self.agents}"
+            )
         missing = [a for a in self.agents if a not in actions]
         if missing:
-            raise ValueError(f"actions missing for agents {missing}")
+            raise ValueError(f"actions missing for agents {missing}; live agents: {self.agents}")
+        unknown = [str(a)[:40] for a in actions if a not in self._slot]
+        if unknown:
+            raise ValueError(
+                f"actions for unknown agents {unknown[:5]}; agents: {self.possible_agents}"
+            )
         acts = np.zeros((1, len(self.possible_agents), 2))
         for i, a in enumerate(self.possible_agents):
-            if a in self.agents:
-                acts[0, i] = np.asarray(actions[a], dtype=np.float64).reshape(2)
+            if a in self.agents:  # an agent that has left may be given an action: unused
+                acts[0, i] = action_array(actions[a], (2,), f"action of {a!r}")
         res = self.world.step(acts)
         live = list(self.agents)
         obs, rew, term, trunc, infos = {}, {}, {}, {}, {}
