@@ -113,15 +113,18 @@ def _cross_check(cfg: ScenarioConfig, ctx: Context) -> None:
     seen: set[str] = set()
     for i, v in enumerate(cfg.vehicles):
         if v.name in seen:
-            raise ctx.fail(f"vehicles[{i}].name", f"duplicate vehicle name {v.name!r}")
+            raise ctx.fail(f"vehicles[{i}].name", f"duplicate vehicle name {clip(v.name)}")
         seen.add(v.name)
         if not has_driver(v.driver):
             known = ", ".join(["agent", *available_drivers()])
-            raise ctx.fail(f"vehicles[{i}].driver", f"unknown driver {v.driver!r}; known: {known}")
+            raise ctx.fail(
+                f"vehicles[{i}].driver", f"unknown driver {clip(v.driver)}; known: {known}"
+            )
     pop = cfg.population
     if pop is not None and pop.vehicle not in names:
         raise ctx.fail(
-            "population.vehicle", f"no vehicle named {pop.vehicle!r}; vehicles: {', '.join(names)}"
+            "population.vehicle",
+            f"no vehicle named {clip(pop.vehicle)}; vehicles: {', '.join(names)}",
         )
     v2v = cfg.v2v
     if v2v.topology == "unidirectional":
@@ -135,7 +138,7 @@ def _cross_check(cfg: ScenarioConfig, ctx: Context) -> None:
                 )
             if who not in names:
                 raise ctx.fail(
-                    f"v2v.{key}", f"no vehicle named {who!r}; vehicles: {', '.join(names)}"
+                    f"v2v.{key}", f"no vehicle named {clip(who)}; vehicles: {', '.join(names)}"
                 )
         if v2v.sender == v2v.receiver:
             raise ctx.fail("v2v.receiver", "must differ from the sender")
@@ -155,7 +158,7 @@ def _cross_check(cfg: ScenarioConfig, ctx: Context) -> None:
     for i, (a, b) in enumerate(v2v.links):
         for who in (a, b):
             if who not in names:
-                raise ctx.fail(f"v2v.links[{i}]", f"no vehicle named {who!r}")
+                raise ctx.fail(f"v2v.links[{i}]", f"no vehicle named {clip(who)}")
         if a == b:
             raise ctx.fail(f"v2v.links[{i}]", "a vehicle cannot send to itself")
     if v2v.links and v2v.topology != "custom":

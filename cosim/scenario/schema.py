@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
 
+from cosim.errors import clip
 from cosim.scenario.validate import FieldError, spec
 
 NAME_PATTERN = r"[a-z][a-z0-9_]{0,31}"
@@ -327,7 +328,7 @@ class TrafficConfig:
             for i, item in enumerate(items):
                 if item.vtype not in ids:
                     known = ", ".join(ids) or "none defined"
-                    raise ValueError(f"{kind}: [{i}] uses vtype {item.vtype!r}; types: {known}")
+                    raise ValueError(f"{kind}: [{i}] uses vtype {clip(item.vtype)}; types: {known}")
         cars = [c.id for c in self.cars]
         if len(set(cars)) != len(cars):
             raise ValueError(f"cars: duplicate car id in {cars}")

@@ -245,6 +245,9 @@ def convert(tp: Any, value: Any, ctx: Context, path: str, meta: Mapping[str, Any
     if origin in (Union, types.UnionType):
         if value is None and type(None) in args:
             return None
+        choices = [a for a in args if a is not type(None)]
+        if len(choices) == 1:  # X | None: X's own error, with its field path
+            return convert(choices[0], value, ctx, path, meta)
         errors = []
         for arg in args:
             if arg is type(None):
@@ -354,10 +357,14 @@ def build(cls: type, data: Mapping[str, Any], ctx: Context, path: str = "") -> A
         key = str(unknown[0])
         close = difflib.get_close_matches(key[:100], list(fields), n=1, cutoff=0.6)
         hint = f" (did you mean {close[0]!r}?)" if close else ""
-        key = key if len(key) <= 80 else clip(key)
+        shown = key if len(key) <= 80 else f"{key[:80]}(+{len(key) - 80} characters)"
         table = f"[{path}]" if path else "the top level"
         known = ", ".join(sorted(fields))
-        raise ctx.fail(_join(path, key), f"unknown key in {table}{hint}; known keys: {known}")
+        raise ctx.fail(
+            _join(path, shown),
+            f"unknown key in {table}{hint}; known keys: {known}",
+            blame=_join(path, key),
+        )
     kwargs = {}
     for name, f in fields.items():
         sub = _join(path, name)

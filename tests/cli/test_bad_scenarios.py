@@ -25,7 +25,7 @@ BUGS: dict[str, str] = {}
 
 def _header(path: Path) -> tuple[list[str], str]:
     """(substrings the error must hold, name of the file it must name) from the comments."""
-    lines = path.read_text(encoding="utf-8").splitlines()
+    lines = path.read_text(encoding="utf-8", errors="replace").splitlines()
     assert lines[0].startswith("# expect: "), f"{path.name}: first line must be '# expect: ...'"
     expect = [lines[0].removeprefix("# expect: ").strip()]
     named = path.name
@@ -128,7 +128,9 @@ def test_scenario_path_is_a_folder(tmp_path, capfd) -> None:
     ("option", "value", "expect"),
     [("--laps", "0", "--laps: must be at least 1, got 0"),
      ("--laps", "-3", "--laps: must be at least 1"),
-     ("--seed", "-1", "--seed: must be >= 0")],
+     ("--seed", "-1", "--seed: must be >= 0"),
+     ("--laps", "1000000000", "--laps: must be at most 100000, got 1000000000"),
+     ("--seed", "2147483648", "--seed: must be at most 2147483647")],
 )  # fmt: skip
 def test_bad_command_line_numbers(option, value, expect, tmp_path, capfd) -> None:
     out = tmp_path / "out"
@@ -145,7 +147,28 @@ def test_non_integer_laps_is_a_usage_error(tmp_path, capfd) -> None:
     err = capfd.readouterr().err
     assert rc == 2
     assert "--laps" in err and "Traceback" not in err
+    assert len(err.strip().splitlines()) == 1  # one line, not argparse's whole usage
     assert not out.exists()
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [["run"], ["run", "x.toml", "--laps"], ["run", "x.toml", "--bogus"], ["nosuchcommand"],
+     ["run", "x.toml", "--laps", "9" * 5000], ["replay", "r", "--out", "a.gif", "--fps", "nan"],
+     ["replay", "r", "--out", "a.gif", "--every", "0"], ["evaluate", "m.toml", "--workers", "1e9"],
+     ["evaluate", "m.toml", "--workers", "100000"], ["plot-training", "d", "--bins", "100000"],
+     ["drive", "x.toml", "--speed", "inf"], ["reproduce", "--races", "1000000000"],
+     ["run", "x.toml", "--force", "--resume"]],
+)  # fmt: skip
+def test_bad_command_lines_give_one_line(argv, tmp_path, capfd, monkeypatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    with time_limit(30):
+        rc = main(argv)
+    lines = capfd.readouterr().err.strip().splitlines()
+    assert rc == 2
+    assert len(lines) == 1 and "Traceback" not in lines[0], lines
+    assert len(lines[0]) <= 400
+    assert sorted(tmp_path.iterdir()) == []
 
 
 def test_gui_without_a_display(tmp_path, capfd, monkeypatch) -> None:
