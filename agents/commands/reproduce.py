@@ -18,7 +18,6 @@ import os
 import re
 import subprocess
 import time
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -130,12 +129,9 @@ class Plan:
 
 
 def _read_matrix(path: Path) -> dict[str, Any]:
-    if not path.is_file():
-        raise ConfigError(str(path), "", "file not found")
-    try:
-        doc = tomllib.loads(path.read_text(encoding="utf-8"))
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
-        raise ConfigError(str(path), "", f"not valid TOML: {err}") from None
+    from cosim.scenario.validate import read_toml
+
+    doc = read_toml(path, str(path), "matrix file")  # capped, regular file, UTF-8
     cells = doc.get("cells")
     if not isinstance(cells, list) or not all(isinstance(c, dict) for c in cells):
         raise ConfigError(str(path), "cells", "reproduce needs [[cells]] tables")

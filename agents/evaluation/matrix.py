@@ -13,7 +13,6 @@ from __future__ import annotations
 import copy
 import itertools
 import re
-import tomllib
 import types
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -214,8 +213,8 @@ def _grid_cells(g: GridSpec, cfg: MatrixConfig, ctx: Context) -> list[dict[str, 
 def _scenario_label(path: Path) -> str:
     """The scenario's `name` if the file says one at the top, else the file stem."""
     try:
-        name = tomllib.loads(path.read_text(encoding="utf-8")).get("name")
-    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+        name = read_toml(path, str(path)).get("name")
+    except ConfigError:
         name = None
     return name if isinstance(name, str) and name else path.stem
 

@@ -20,6 +20,14 @@ A file may start from another one with `extends = "other.toml"` (relative to the
 tables merge key by key, other values (arrays included) replace. Paths are relative to
 the file that sets them.
 
+Limits, so that no file can hang a run or exhaust memory: a scenario file (and each
+file it extends, at most 8 deep) is a regular UTF-8 file of at most 1 MiB, nested at most
+32 levels; every number is finite (only the keys that say `inf` allow it) and, where a
+key names no bound of its own, at most 1e6 in size (integers: 2**31 - 1); reward weights
+are at most 1e4 in size; a string is at most 1000 characters and an array at most 10000
+entries unless the key says less. Driver options whose name ends in `_path` (e.g.
+`model_path`) are files relative to the scenario file that sets them, as every path here.
+
 This page is generated from `cosim/scenario/schema.py` by
 `python -m cosim.scenario.docs`; do not edit it by hand.
 """
