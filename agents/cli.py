@@ -226,6 +226,11 @@ def _cmd_check(args: argparse.Namespace) -> int:
 
     cfg = load_scenario(args.scenario)
     t = cfg.track
+    if cfg.population is not None:
+        from agents.commands.run import check_total_races
+
+        laps = cfg.population.laps_per_participant
+        check_total_races(cfg, laps, str(args.scenario), "[population].laps_per_participant")
     track = check_scenario(cfg).track
     print(f"{cfg.name}: {cfg.description}")
     print(

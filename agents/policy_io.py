@@ -160,7 +160,10 @@ def resolve_model(name: str | None, path: str | None) -> Path:
             "give exactly one of the policy options 'model' (a shipped model) or 'model_path'"
         )
     if path is not None:
-        return Path(path).expanduser()
+        try:
+            return Path(path).expanduser()
+        except RuntimeError as err:  # ~user of a user that does not exist
+            raise ValueError(f"model_path {path[:80]!r}: {err}") from None
     models = shipped_models()
     if name not in models:
         known = ", ".join(models) or "none shipped yet (train with `coopdrive train`)"

@@ -55,6 +55,16 @@ def check_out_folder(out: Path, option: str = "--out") -> None:
             raise ConfigError("command line", option, f"{clip(sub, 200)} is not a folder")
 
 
+def make_out(out: Path, option: str = "--out") -> None:
+    """Create `out` (ConfigError, exit 2, if the system refuses: e.g. under /proc)."""
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise ConfigError(
+            "command line", option, f"{clip(out, 200)} cannot be created ({clip(err, 120)})"
+        ) from None
+
+
 def run_identity(cfg: Any, *, laps: int, seed: int, record: bool, scenario_file: str) -> dict:
     """What makes two runs the same run: the validated scenario (digest), laps, seed."""
     digest = hashlib.sha256(repr(cfg).encode("utf-8")).hexdigest()[:16]

@@ -19,7 +19,7 @@ from cosim.scenario.schema import ObstacleConfig, StartConfig
 HELDOUT_SEED = 20_240_613  # fixed: the held-out layouts are the same for every user
 _GRID_M = 1.0  # [m] obstacle positions are multiples of this
 _MAX_TRIES = 2000
-_HELDOUT_BUDGET = 100_000  # draws in all for a held-out set (about a second at most)
+_HELDOUT_BUDGET = 20_000  # draws in all for a held-out set (a second at most)
 LANE_INDEX = {"right": 0, "left": 1}
 
 

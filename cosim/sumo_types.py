@@ -180,6 +180,28 @@ def _positive_finite(value: object) -> bool:
     return math.isfinite(f) and f > 0.0
 
 
+MAX_NET_BYTES = 256 << 20  # a network file (as stored) of at most 256 MiB
+MAX_NET_HEAD_BYTES = 64 << 20  # its first <edge> within the first 64 MiB (unpacked)
+
+
+class _HeadReader:
+    """A binary file that refuses to read past `limit` bytes (a gzip bomb or a file
+    of whitespace cannot keep the check busy)."""
+
+    def __init__(self, fh: Any, limit: int, path: Path):
+        self.fh, self.left, self.path = fh, limit, path
+
+    def read(self, n: int = -1) -> bytes:
+        if self.left <= 0:
+            raise NetworkError(
+                f"{self.path}: no <edge> in its first {MAX_NET_HEAD_BYTES >> 20} MiB: "
+                "not a SUMO network"
+            )
+        data = self.fh.read(min(n, self.left) if n >= 0 else self.left)
+        self.left -= len(data)
+        return data
+
+
 def validate_network(path: str | os.PathLike[str]) -> None:
     """Raise NetworkError unless `path` looks loadable by SUMO (cheap: reads the head only).
 
@@ -188,11 +210,17 @@ def validate_network(path: str | os.PathLike[str]) -> None:
     """
     p = Path(path)
     if not p.is_file():
-        raise NetworkError(f"SUMO network file not found: {p}")
+        what = "is a directory" if p.is_dir() else "is not a regular file"
+        raise NetworkError(
+            f"SUMO network file not found: {p}" if not p.exists() else f"{p} {what}"
+        )
+    if p.stat().st_size > MAX_NET_BYTES:
+        raise NetworkError(f"{p}: larger than {MAX_NET_BYTES >> 20} MiB, not a network to race")
     opener: Any = gzip.open if p.suffix == ".gz" else open
     root_seen = False
     try:
-        with opener(p, "rb") as fh:
+        with opener(p, "rb") as raw:
+            fh = _HeadReader(raw, MAX_NET_HEAD_BYTES, p)
             for _event, elem in ET.iterparse(fh, events=("start",)):
                 tag = elem.tag.rsplit("}", 1)[-1]
                 if not root_seen:

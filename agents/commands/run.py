@@ -44,13 +44,33 @@ def check_scenario(cfg: ScenarioConfig, gui: bool = False) -> WorldBatch:
         raise CoopDriveError("--gui needs a display (DISPLAY is not set); run without --gui")
     probe = WorldBatch(cfg, 1)  # validates (driver 'agent': the caller acts); no SUMO yet
     if cfg.population is not None:
+        from cosim.world_checks import check_driver_options
+
         try:
             people = participants(cfg)
         except ValueError as err:
             raise ConfigError(str(cfg.file), "[population]", str(err)) from None
+        # a participant changes one vehicle's driver only: the world checks above hold for
+        # every participant, their drivers' options are checked one by one (fast)
+        agents = [v.name for v in cfg.vehicles if v.driver == "agent"]
         for number, preset in people:
-            WorldBatch(with_participant(cfg, number, preset), 1)
+            check_driver_options(with_participant(cfg, number, preset), agents, str(cfg.file))
     return probe
+
+
+def check_total_races(cfg: ScenarioConfig, laps: int, where: str, field: str) -> int:
+    """The races of a run (laps x participants); ConfigError beyond MAX_LAPS."""
+    from agents.commands.limits import MAX_LAPS
+    from agents.races import participants
+
+    groups = max(1, len(participants(cfg))) if cfg.population else 1
+    total = laps * groups
+    if total > MAX_LAPS:
+        raise ConfigError(
+            where, field, f"{laps} races x {groups} participants = {total} races; a run "
+            f"has at most {MAX_LAPS}",
+        )  # fmt: skip
+    return total
 
 
 def replay_saver(
@@ -197,6 +217,10 @@ def run_command(args: argparse.Namespace) -> int:
     gui = bool(args.gui or cfg.sumo.gui)
     out = Path(args.out) if args.out else Path("runs") / cfg.name
     run_store.check_out_folder(out)
+    if args.laps is None:
+        check_total_races(cfg, laps, str(args.scenario), "[population].laps_per_participant")
+    else:
+        check_total_races(cfg, laps, "command line", "--laps")
     probe = check_scenario(cfg, gui)
     record = not args.no_record
     identity = run_store.run_identity(
@@ -208,7 +232,7 @@ def run_command(args: argparse.Namespace) -> int:
         identity["scenario_file"] = run_store.read_identity(out).get(
             "scenario_file", identity["scenario_file"]
         )  # the results name the file as the first part of the run did
-    out.mkdir(parents=True, exist_ok=True)
+    run_store.make_out(out)
     run_store.write_identity(out, identity)
 
     groups = max(1, len(participants(cfg))) if cfg.population else 1

@@ -75,10 +75,14 @@ def load_scenario(path: str | Path, overrides: Mapping[str, Any] | None = None) 
     path = Path(path)
     shown = str(path)
     origins: dict[str, str] = {}
-    data = _load_raw(path.resolve(), shown, 0, origins)
+    try:
+        path = path.resolve()
+    except (OSError, RuntimeError) as err:  # a symlink loop, a name too long
+        raise ConfigError(shown, "", f"cannot be read ({clip(err)})") from None
+    data = _load_raw(path, shown, 0, origins)
     if overrides:
         data = _merge(data, dict(overrides), origins, "command line")
-    ctx = Context(shown, path.resolve().parent, origins)
+    ctx = Context(shown, path.parent, origins)
     cfg = build(ScenarioConfig, data, ctx)
     _cross_check(cfg, ctx)
     from dataclasses import replace

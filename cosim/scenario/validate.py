@@ -327,7 +327,11 @@ def convert(tp: Any, value: Any, ctx: Context, path: str, meta: Mapping[str, Any
             raise ctx.fail(path, f"must be a file path string, got {_describe(value)}")
         if len(value) > 4096 or "\0" in value:
             raise ctx.fail(path, f"is not a usable file path: {clip(value)}")
-        resolved = (ctx.base_of(path) / value).resolve()
+        try:
+            resolved = (ctx.base_of(path) / value).resolve()
+        except (OSError, RuntimeError) as err:  # a symlink loop
+            why = f"{clip(value, quote=False)} cannot be read ({clip(err)})"
+            raise ctx.fail(path, why) from None
         problem = file_problem(resolved)
         if problem == "file not found":
             shown, looked = clip(value, quote=False), clip(resolved, 300)
