@@ -231,7 +231,7 @@ def _cmd_check(args: argparse.Namespace) -> int:
 
         laps = cfg.population.laps_per_participant
         check_total_races(cfg, laps, str(args.scenario), "[population].laps_per_participant")
-    track = check_scenario(cfg).track
+    track = check_scenario(cfg, cfg.sumo.gui).track  # [sumo] gui needs a display in `run`
     print(f"{cfg.name}: {cfg.description}")
     print(
         f"  track: {t.net.name}, {track.length_m:.1f} m, {track.n_lanes} lanes, "
