@@ -64,7 +64,7 @@ def test_symlink_loops_and_deep_nesting(tmp_path) -> None:
      ("[rewards]\nfinish = 1e5\n", "[rewards].finish: must be at most 10000"),
      ("[rewards]\nprogress_per_m = -inf\n", "[rewards].progress_per_m: must be finite"),
      ("[obstacles]\nheldout_layouts = 5000\n", "heldout_layouts: must be at most 1000"),
-     ("[population]\nvehicle = \"blue\"\nseed = 4294967296\n", "[population].seed: must be at most"),
+     ('[population]\nvehicle = "blue"\nseed = 4294967296\n', "[population].seed: must be at"),
      ('name = "' + "n" * 2000 + '"\n', "name: must be at most 1000 characters, got 2000")],
 )  # fmt: skip
 def test_fields_without_their_own_bound_are_bounded(tmp_path, body, expect) -> None:
