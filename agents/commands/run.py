@@ -41,7 +41,9 @@ def check_scenario(cfg: ScenarioConfig, gui: bool = False) -> WorldBatch:
     from agents.races import participants, with_participant
 
     if gui and not os.environ.get("DISPLAY"):
-        raise CoopDriveError("--gui needs a display (DISPLAY is not set); run without --gui")
+        raise CoopDriveError(
+            "--gui ([sumo] gui = true) needs a display (DISPLAY is not set); run without it"
+        )
     probe = WorldBatch(cfg, 1)  # validates (driver 'agent': the caller acts); no SUMO yet
     if cfg.population is not None:
         from cosim.world_checks import check_driver_options
