@@ -10,6 +10,7 @@ import os
 import subprocess
 import sys
 from collections.abc import Callable, Iterator
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -195,14 +196,23 @@ def refuse_agents(cfg: ScenarioConfig, scenario: str | Path, why: str) -> None:
         )  # fmt: skip
 
 
-def run_command(args: argparse.Namespace) -> int:
-    """Validate everything (the output folder too), then race, storing each race as it
-    ends, then write the outputs from the stored races (`agents.run_store`)."""
-    from tqdm import tqdm
+@dataclass(frozen=True)
+class _Plan:
+    """A validated run: what `run_command` checked before anything is written."""
 
+    cfg: ScenarioConfig
+    laps: int
+    seed: int
+    total: int  # races in all (laps x participants)
+    gui: bool
+    out: Path
+    probe: WorldBatch
+    record: bool
+
+
+def _plan(args: argparse.Namespace) -> _Plan:
+    """Every check of a run (scenario, options, output folder) before anything runs."""
     from agents import run_store
-    from agents.plots import vehicle_colours
-    from agents.races import participants, run_races
 
     cfg = load_scenario(args.scenario)
     default_laps = cfg.population.laps_per_participant if cfg.population else cfg.laps
@@ -220,13 +230,23 @@ def run_command(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else Path("runs") / cfg.name
     run_store.check_out_folder(out)
     if args.laps is None:
-        check_total_races(cfg, laps, str(args.scenario), "[population].laps_per_participant")
+        where = (str(args.scenario), "[population].laps_per_participant")
     else:
-        check_total_races(cfg, laps, "command line", "--laps")
+        where = ("command line", "--laps")
+    total = check_total_races(cfg, laps, *where)
     probe = check_scenario(cfg, gui)
-    record = not args.no_record
+    return _Plan(cfg, laps, seed, total, gui, out, probe, record=not args.no_record)
+
+
+def run_command(args: argparse.Namespace) -> int:
+    """Validate everything (the output folder too), then race, storing each race as it
+    ends, then write the outputs from the stored races (`agents.run_store`)."""
+    from agents import run_store
+
+    plan = _plan(args)
+    cfg, out = plan.cfg, plan.out
     identity = run_store.run_identity(
-        cfg, laps=laps, seed=seed, record=record, scenario_file=str(args.scenario)
+        cfg, laps=plan.laps, seed=plan.seed, record=plan.record, scenario_file=str(args.scenario)
     )
     force, resume = getattr(args, "force", False), getattr(args, "resume", False)
     done = run_store.prepare_out(out, identity, force=force, resume=resume)
@@ -236,40 +256,65 @@ def run_command(args: argparse.Namespace) -> int:
         )  # the results name the file as the first part of the run did
     run_store.make_out(out)
     run_store.write_identity(out, identity)
-
-    groups = max(1, len(participants(cfg))) if cfg.population else 1
-    total = laps * groups
-    done = {i for i in done if i < total}
-    what = f"{laps} races x {groups} participants" if cfg.population else f"{laps} races"
+    done = {i for i in done if i < plan.total}
+    groups = plan.total // plan.laps
+    what = f"{plan.laps} races x {groups} participants" if cfg.population else f"{plan.laps} races"
     resumed = f", {len(done)} done before" if done else ""
-    print(f"{cfg.name}: {one_line_of(cfg.description)} - {what}, seed {seed}{resumed}",
+    print(f"{cfg.name}: {one_line_of(cfg.description)} - {what}, seed {plan.seed}{resumed}",
           file=sys.stderr)  # fmt: skip
+    from agents.plots import vehicle_colours
+
     colours = vehicle_colours(list(cfg.vehicle_names), {v.name: v.color for v in cfg.vehicles})
-    save = replay_saver(out, cfg, probe, colours)
-    meta = run_meta(cfg, scenario_file=identity["scenario_file"], laps=laps, seed=seed)
+    meta = run_meta(cfg, scenario_file=identity["scenario_file"], laps=plan.laps, seed=plan.seed)
+    _race(plan, done, colours, meta, quiet=args.quiet)
+    write_results(
+        out,
+        cfg,
+        run_store.load_races(out, range(plan.total)),
+        scenario_file=identity["scenario_file"],
+        laps=plan.laps,
+        seed=plan.seed,
+        track=plan.probe.track,
+        colours=colours,
+        recorded=plan.record,
+    )
+    return 0
+
+
+def _race(
+    plan: _Plan, done: set[int], colours: dict[str, str], meta: dict[str, Any], *, quiet: bool
+) -> None:
+    """Run the races not in `done`, storing each as it ends; on SIGINT / SIGTERM or a SUMO
+    failure the stored races stay (and the tables hold them) and the error goes on."""
+    from tqdm import tqdm
+
+    from agents import run_store
+    from agents.races import run_races
+
+    cfg, out, total = plan.cfg, plan.out, plan.total
+    save = replay_saver(out, cfg, plan.probe, colours)
     tables = _TableWriter(out, meta, run_store.load_races(out, done) if done else [])
 
     def saved(result: RaceResult) -> None:
-        if record:
+        if plan.record:
             save(result)
         run_store.save_race(out, result)  # from here on the race counts as done
         tables.add(result)
         bar.update(1)
 
-    bar = tqdm(total=total, initial=len(done), unit="race", disable=args.quiet, file=sys.stderr)
+    bar = tqdm(total=total, initial=len(done), unit="race", disable=quiet, file=sys.stderr)
     fcd = out / "fcd" if cfg.sumo.fcd_output else None
     try:
         with interruptible():
-            run_races(cfg, laps, seed, gui=gui, fcd_dir=fcd, on_race=saved,
-                      record_rays=record, skip=done, keep=False)  # fmt: skip
+            run_races(cfg, plan.laps, plan.seed, gui=plan.gui, fcd_dir=fcd, on_race=saved,
+                      record_rays=plan.record, skip=done, keep=False)  # fmt: skip
     except KeyboardInterrupt:
         bar.close()
         stored = run_store.finished_races(out)
         tables.results = [_light(r) for r in run_store.load_races(out, stored)]
         tables.flush()  # the tables hold every stored race
-        n = len(stored)
-        print(f"interrupted: {n} of {total} races are stored in {out}; run the same command "
-              "with --resume to finish the others", file=sys.stderr)  # fmt: skip
+        print(f"interrupted: {len(stored)} of {total} races are stored in {out}; run the same "
+              "command with --resume to finish the others", file=sys.stderr)  # fmt: skip
         raise
     except SimulationError as err:  # SUMO died: a runtime failure (exit 1), not bad input
         bar.close()
@@ -279,19 +324,6 @@ def run_command(args: argparse.Namespace) -> int:
             "command with --resume to finish the others)"
         ) from None
     bar.close()
-    results = run_store.load_races(out, range(total))
-    write_results(
-        out,
-        cfg,
-        results,
-        scenario_file=identity["scenario_file"],
-        laps=laps,
-        seed=seed,
-        track=probe.track,
-        colours=colours,
-        recorded=record,
-    )
-    return 0
 
 
 @contextlib.contextmanager
