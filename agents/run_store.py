@@ -90,6 +90,9 @@ def _clear_leftovers(out: Path) -> None:
     for folder in OWN_FOLDERS:
         for p in (out / folder).glob(".race_*.tmp*"):
             p.unlink(missing_ok=True)
+    for name in OWN_FILES:
+        for p in out.glob(f".{name}.tmp*"):
+            p.unlink(missing_ok=True)
 
 
 def clear_out(out: Path, *, force: bool) -> None:

@@ -150,3 +150,15 @@ def test_sumo_failure_mid_run_exits_1(short_scenario, tmp_path, capfd, monkeypat
     line = lines[1]
     assert line.startswith("coopdrive: failed: ") and "SUMO step 12" in line
     assert "--resume" in line
+
+
+def test_resume_removes_what_an_interrupted_write_left(short_scenario, tmp_path, capfd) -> None:
+    out = tmp_path / "out"
+    argv = ["run", str(short_scenario), "--laps", "1", "--out", str(out), "--quiet"]
+    assert main(argv) == 0
+    before = _files(out)
+    (out / ".results.csv.tmp4242").write_text("half")
+    (out / "replays" / ".race_0002.tmp4242.npz").write_bytes(b"half")
+    (out / "races" / ".race_0002.tmp4242.npz").write_bytes(b"half")
+    assert main([*argv, "--resume"]) == 0
+    assert _files(out) == before
