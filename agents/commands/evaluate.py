@@ -13,6 +13,7 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from agents.commands.limits import MAX_WORKERS, check_range
 from cosim.errors import ConfigError
 
 if TYPE_CHECKING:  # the parser is built without the heavy imports
@@ -54,12 +55,13 @@ def evaluate_command(args: argparse.Namespace) -> int:
 
     from agents.evaluation.matrix import load_matrix
     from agents.evaluation.results import ResultStore, lock_folder, summarise_cells, summary_table
-    from agents.results_io import atomic_write_text
+    from agents.results_io import atomic_write_text, strict_json
 
     matrix = load_matrix(args.matrix)
     workers = matrix.workers if args.workers is None else args.workers
     if workers < 1:
         raise ConfigError("command line", "--workers", f"must be at least 1, got {workers}")
+    check_range("--workers", workers, 1, MAX_WORKERS)
     if args.ray_address is not None and args.backend != "ray":
         raise ConfigError("command line", "--ray-address", "needs --backend ray")
     if args.backend == "ray":
@@ -69,6 +71,9 @@ def evaluate_command(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else Path("runs") / "eval" / matrix.name
     if out.exists() and not out.is_dir():
         raise ConfigError("command line", "--out", f"{out} exists and is not a folder")
+    from agents.run_store import check_out_folder
+
+    check_out_folder(out)
 
     from agents.provenance import provenance
 
@@ -104,7 +109,7 @@ def evaluate_command(args: argparse.Namespace) -> int:
             run_local(todo, cells, workers, str(out), on_row)
         bar.close()
         summary = summarise_cells(matrix, store.rows) | {"provenance": prov}
-        atomic_write_text(out / "summary.json", json.dumps(summary, indent=1) + "\n")
+        atomic_write_text(out / "summary.json", strict_json(summary, indent=1) + "\n")
     finally:
         store.close()
         lock.close()

@@ -13,9 +13,9 @@ from typing import Any
 
 from cosim.catalog import resolve_file
 from cosim.drivers import available_drivers, has_driver
-from cosim.errors import ConfigError
+from cosim.errors import ConfigError, clip
 from cosim.scenario.schema import ScenarioConfig
-from cosim.scenario.validate import Context, build, read_toml
+from cosim.scenario.validate import Context, build, file_problem, read_toml
 
 _MAX_EXTENDS_DEPTH = 8
 
@@ -46,13 +46,22 @@ def _load_raw(path: Path, shown: str, depth: int, origins: dict[str, str]) -> di
     if parent is None:
         _mark_all(data, origins, shown)
         return data
-    if not isinstance(parent, str):
-        raise ConfigError(shown, "extends", "must be a file path string")
+    if not isinstance(parent, str) or not parent or len(parent) > 4096 or "\0" in parent:
+        raise ConfigError(shown, "extends", f"must be a file path string, got {clip(parent)}")
     if depth >= _MAX_EXTENDS_DEPTH:
         raise ConfigError(shown, "extends", f"more than {_MAX_EXTENDS_DEPTH} levels (a cycle?)")
-    parent_path = (path.parent / parent).resolve()
-    if not parent_path.exists():
-        raise ConfigError(shown, "extends", f"file not found: {parent} (looked for {parent_path})")
+    try:
+        parent_path = (path.parent / parent).resolve()
+    except (OSError, RuntimeError, ValueError) as err:
+        raise ConfigError(shown, "extends", f"not a usable path: {clip(err)}") from None
+    problem = file_problem(parent_path, "scenario file")
+    if problem == "file not found":
+        looked = clip(parent_path, 300)
+        raise ConfigError(
+            shown, "extends", f"file not found: {clip(parent, quote=False)} (looked for {looked})"
+        )
+    if problem:
+        raise ConfigError(shown, "extends", f"{clip(parent, quote=False)} {problem}")
     base = _load_raw(parent_path, str(parent_path), depth + 1, origins)
     return _merge(base, data, origins, shown)
 
@@ -68,15 +77,19 @@ def load_scenario(path: str | Path, overrides: Mapping[str, Any] | None = None) 
     path = resolve_file(path)
     shown = str(path)
     origins: dict[str, str] = {}
-    data = _load_raw(path.resolve(), shown, 0, origins)
+    try:
+        path = path.resolve()
+    except (OSError, RuntimeError) as err:  # a symlink loop, a name too long
+        raise ConfigError(shown, "", f"cannot be read ({clip(err)})") from None
+    data = _load_raw(path, shown, 0, origins)
     if overrides:
         data = _merge(data, dict(overrides), origins, "command line")
-    ctx = Context(shown, path.resolve().parent, origins)
+    ctx = Context(shown, path.parent, origins)
     cfg = build(ScenarioConfig, data, ctx)
     _cross_check(cfg, ctx)
     from dataclasses import replace
 
-    cfg = replace(cfg, file=path.resolve())
+    cfg = replace(cfg, vehicles=_resolve_option_paths(cfg, ctx), file=path.resolve())
     if cfg.track.generator is None:
         return cfg
     if cfg.track.net is not None or cfg.track.route:
@@ -92,20 +105,45 @@ def load_scenario(path: str | Path, overrides: Mapping[str, Any] | None = None) 
     return resolve_generator(cfg)
 
 
+def _resolve_option_paths(cfg: ScenarioConfig, ctx: Context) -> tuple:
+    """Driver options named ``*_path`` (e.g. ``model_path``) are files relative to the
+    scenario file that sets them, as every path of a scenario: made absolute here."""
+    from dataclasses import replace
+    from types import MappingProxyType
+
+    out = []
+    for i, v in enumerate(cfg.vehicles):
+        opts = dict(v.driver_options)
+        for key, value in opts.items():
+            if key.endswith("_path") and isinstance(value, str) and value and "\0" not in value:
+                try:
+                    p = Path(value).expanduser()
+                except RuntimeError:  # ~user that does not exist: the driver says so
+                    continue
+                if not p.is_absolute():
+                    base = ctx.base_of(f"vehicles[{i}].driver_options.{key}")
+                    opts[key] = str((base / p).resolve())
+        out.append(replace(v, driver_options=MappingProxyType(opts)))
+    return tuple(out)
+
+
 def _cross_check(cfg: ScenarioConfig, ctx: Context) -> None:
     names = cfg.vehicle_names
     seen: set[str] = set()
     for i, v in enumerate(cfg.vehicles):
         if v.name in seen:
-            raise ctx.fail(f"vehicles[{i}].name", f"duplicate vehicle name {v.name!r}")
+            raise ctx.fail(f"vehicles[{i}].name", f"duplicate vehicle name {clip(v.name)}")
         seen.add(v.name)
         if not has_driver(v.driver):
             known = ", ".join(["agent", *available_drivers()])
-            raise ctx.fail(f"vehicles[{i}].driver", f"unknown driver {v.driver!r}; known: {known}")
+            raise ctx.fail(
+                f"vehicles[{i}].driver", f"unknown driver {clip(v.driver)}; known: {known}"
+            )
     pop = cfg.population
     if pop is not None and pop.vehicle not in names:
         raise ctx.fail(
-            "population.vehicle", f"no vehicle named {pop.vehicle!r}; vehicles: {', '.join(names)}"
+            "population.vehicle",
+            f"no vehicle named {clip(pop.vehicle)}; vehicles: {', '.join(names)}",
         )
     v2v = cfg.v2v
     if v2v.topology == "unidirectional":
@@ -119,7 +157,7 @@ def _cross_check(cfg: ScenarioConfig, ctx: Context) -> None:
                 )
             if who not in names:
                 raise ctx.fail(
-                    f"v2v.{key}", f"no vehicle named {who!r}; vehicles: {', '.join(names)}"
+                    f"v2v.{key}", f"no vehicle named {clip(who)}; vehicles: {', '.join(names)}"
                 )
         if v2v.sender == v2v.receiver:
             raise ctx.fail("v2v.receiver", "must differ from the sender")
@@ -139,7 +177,7 @@ def _cross_check(cfg: ScenarioConfig, ctx: Context) -> None:
     for i, (a, b) in enumerate(v2v.links):
         for who in (a, b):
             if who not in names:
-                raise ctx.fail(f"v2v.links[{i}]", f"no vehicle named {who!r}")
+                raise ctx.fail(f"v2v.links[{i}]", f"no vehicle named {clip(who)}")
         if a == b:
             raise ctx.fail(f"v2v.links[{i}]", "a vehicle cannot send to itself")
     if v2v.links and v2v.topology != "custom":
