@@ -59,7 +59,12 @@ def load_actor(path: str | Path) -> Actor:
     """Any policy file as an actor: .npz, SB3 .zip, .onnx, TorchScript .pt."""
     path = Path(path)
     if not path.is_file():
-        raise PolicyFileError(f"policy file not found: {path}")
+        what = "is a directory" if path.is_dir() else "is not a regular file"
+        raise PolicyFileError(
+            f"policy file not found: {path}" if not path.exists() else f"{path} {what}"
+        )
+    if path.suffix.lower() == ".npy":
+        return load_policy(path)  # numpy's reader (no pickles) says what the file is not
     fmt = format_of(path)
     if fmt == "onnx":
         return OnnxActor(path)
