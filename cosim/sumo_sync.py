@@ -234,11 +234,10 @@ class SumoSync:
         v = self.bridge.read_vehicles(self._exclude)
         if not v.ids:
             return SumoCars.empty()
-        world = np.fromiter(
-            (self._world_from_id(i, x) for i, x in zip(v.ids, v.x.tolist(), strict=True)),
-            dtype=np.int64,
-            count=len(v.ids),
-        )
+        if self.n_worlds == 1:  # one world: every car is in it, at offset 0
+            world = np.zeros(len(v.ids), dtype=np.int64)
+            return SumoCars(world, v.x, v.y, v.yaw, v.speed_mps, v.length_m, v.width_m, v.ids)
+        world = self._worlds_of(v.ids, v.x)
         off = self.offsets[world]
         return SumoCars(
             world,
@@ -250,6 +249,17 @@ class SumoSync:
             v.width_m,
             v.ids,
         )
+
+    def _worlds_of(self, ids: tuple[str, ...], x_sumo: np.ndarray) -> np.ndarray:
+        """World of each SUMO vehicle (K,): cached ids at C level, the rest one by one."""
+        worlds = list(map(self._world_of.get, ids))
+        if None in worlds:
+            xs = x_sumo.tolist()
+            worlds = [
+                self._world_from_id(vid, xs[i]) if w is None else w
+                for i, (vid, w) in enumerate(zip(ids, worlds, strict=True))
+            ]
+        return np.array(worlds, dtype=np.int64)
 
     def _world_from_id(self, vid: str, x_sumo: float) -> int:
         """World of a SUMO vehicle: from its ``w{k}_`` id prefix, else from where it is."""

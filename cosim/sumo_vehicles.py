@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Sequence
+from itertools import chain, filterfalse
 from typing import Any
 
 import numpy as np
@@ -297,29 +298,55 @@ class VehicleCommands:
 
     def read_vehicles(self, exclude: frozenset[str] = frozenset()) -> SumoVehicles:
         """Every vehicle in the network not in `exclude` (pass the controlled ids), as
-        centre poses in our convention (vehicles not yet inserted are left out). Direct
-        getters: faster than subscriptions in libsumo (docs/sumo_bridge.md)."""
-        veh = self._require_live().vehicle
-        ids = [v for v in veh.getIDList() if v not in exclude]
-        if not ids:
+        centre poses in our convention (vehicles not yet inserted are left out).
+
+        Direct getters mapped over the ids at C level (no Python per car): cheaper than
+        subscriptions in libsumo (docs/sumo_bridge.md); poses are converted in numpy.
+        """
+        api = self._require_live()
+        ids = api.vehicle.getIDList()
+        if exclude:
+            ids = list(filterfalse(exclude.__contains__, ids))
+        n = len(ids)
+        if not n:
             return _EMPTY
-        gp, ga, gs = veh.getPosition, veh.getAngle, veh.getSpeed
-        raw = np.array([(*gp(v), ga(v), gs(v)) for v in ids], dtype=np.float64)
-        on_net = raw[:, 0] > _INVALID  # added and moved, but not inserted until the next step
+        gp, ga, gs = self._getters(api)
+        xy = np.fromiter(chain.from_iterable(map(gp, ids)), np.float64, 2 * n).reshape(n, 2)
+        angle = np.fromiter(map(ga, ids), np.float64, n)
+        speed = np.fromiter(map(gs, ids), np.float64, n)
+        on_net = xy[:, 0] > _INVALID  # added and moved, but not inserted until the next step
         if not on_net.all():
-            ids = [v for v, ok in zip(ids, on_net.tolist(), strict=True) if ok]
-            raw = raw[on_net]
+            keep = np.flatnonzero(on_net)
+            ids = [ids[i] for i in keep.tolist()]
             if not ids:
                 return _EMPTY
-        known, dims_of = self._veh_type, self._type_dims
-        types = tuple([known.get(v) or self._type_of(v) for v in ids])
-        dims = np.array([dims_of.get(t) or self._dims_of_type(t) for t in types])
-        yaw = sumo_angle_deg_to_yaw(raw[:, 2])
-        cx, cy = front_bumper_to_centre(raw[:, 0], raw[:, 1], yaw, dims[:, 0])
+            xy, angle, speed = xy[keep], angle[keep], speed[keep]
+            n = len(ids)
+        types = list(map(self._veh_type.get, ids))
+        if None in types:
+            types = [t or self._type_of(v) for v, t in zip(ids, types, strict=True)]
+        dims = map(self._type_dims.__getitem__, types)
+        try:
+            lw = np.fromiter(chain.from_iterable(dims), np.float64, 2 * n)
+        except KeyError:
+            lw = np.array([self._dims_of_type(t) for t in types], dtype=np.float64)
+        lw = lw.reshape(n, 2)
+        length_m = np.ascontiguousarray(lw[:, 0])
+        yaw = sumo_angle_deg_to_yaw(angle)
+        cx, cy = front_bumper_to_centre(xy[:, 0], xy[:, 1], yaw, length_m)
         return SumoVehicles(
-            ids=tuple(ids), x=cx, y=cy, yaw=yaw, speed_mps=raw[:, 3],  # type: ignore[arg-type]
-            length_m=dims[:, 0], width_m=dims[:, 1], type_ids=types,
+            ids=tuple(ids), x=cx, y=cy, yaw=yaw, speed_mps=speed,  # type: ignore[arg-type]
+            length_m=length_m, width_m=np.ascontiguousarray(lw[:, 1]), type_ids=tuple(types),
         )  # fmt: skip
+
+    def _getters(self, api: Any) -> tuple[Any, Any, Any]:
+        """SUMO's position, angle and speed getters of one vehicle id, the cheapest there
+        are: libsumo's compiled functions themselves (no Python wrapper per call)."""
+        raw = getattr(api, "_libsumo", None)
+        if raw is not None and hasattr(raw, "vehicle_getAngle"):
+            return raw.vehicle_getPosition, raw.vehicle_getAngle, raw.vehicle_getSpeed
+        veh = api.vehicle
+        return veh.getPosition, veh.getAngle, veh.getSpeed
 
     def _on_lane(self, veh_id: str) -> tuple[float, float, float] | None:
         """SUMO's front-bumper x, y and angle, or None while the vehicle waits to enter."""

@@ -44,58 +44,85 @@ class SceneGeometry:
         self.owner = np.arange(n, dtype=np.int64)
         self._obstacles = [np.zeros((0, 5)) for _ in range(n_worlds)]
         self._sumo = SumoCars.empty()
-        # all rectangles in one buffer, the controlled vehicles' fixed slots first; the
-        # vehicle arrays are views of its head, so a step rewrites them in place
-        self._all = (
-            np.zeros((n, 4, 2)),
-            np.full(n, _HIDDEN, dtype=np.int64),
-            self.owner,
-            np.full(n, KIND_CONTROLLED, dtype=np.int64),
-        )
-        self._veh_corners, self._veh_group = self._all[0][:n], self._all[1][:n]
+        # all rectangles in one buffer: the controlled vehicles' fixed slots, then the
+        # obstacles, then SUMO's cars; the buffer only grows (doubling), and the arrays the
+        # kernels see are views of its head, so a step rewrites them in place
+        self._n_obs = 0
+        self._n_cars = 0
+        self._alloc(n + 64)
         self._hit_static = np.zeros(n, dtype=np.bool_)
         self._hit_rect = np.zeros(n, dtype=np.int64)
+
+    def _alloc(self, capacity: int) -> None:
+        """(Re)allocate the rectangle buffer for `capacity` rows, keeping what is in use."""
+        old = getattr(self, "_buf", None)
+        corners = np.zeros((capacity, 4, 2))
+        group = np.full(capacity, _HIDDEN, dtype=np.int64)
+        owner = np.full(capacity, -1, dtype=np.int64)
+        kind = np.full(capacity, KIND_SUMO, dtype=np.int64)
+        owner[: self.N] = self.owner
+        kind[: self.N] = KIND_CONTROLLED
+        if old is not None:
+            used = self.N + self._n_obs + self._n_cars
+            for new_arr, old_arr in zip((corners, group, owner, kind), old, strict=True):
+                new_arr[:used] = old_arr[:used]
+        self._buf = (corners, group, owner, kind)
+        self._veh_corners, self._veh_group = corners[: self.N], group[: self.N]
+        self._set_views()
+
+    def _set_views(self) -> None:
+        used = self.N + self._n_obs + self._n_cars
+        self._all = tuple(a[:used] for a in self._buf)
 
     # -- updates -------------------------------------------------------------------------
     def set_obstacles(self, world: int, boxes: np.ndarray) -> None:
         """World `world`'s static obstacles: (M, 5) x, y, yaw, length, width."""
         self._obstacles[world] = np.asarray(boxes, dtype=np.float64).reshape(-1, 5)
-        self._rebuild_others()
+        obs = [b for b in self._obstacles if len(b)]
+        groups = [np.full(len(b), w, np.int64) for w, b in enumerate(self._obstacles) if len(b)]
+        n_obs = sum(len(b) for b in obs)
+        self._n_cars = 0  # the cars' rows move: they are written again below
+        self._n_obs = 0
+        self._reserve(n_obs + len(self._sumo.ids))
+        n = self.N
+        if n_obs:
+            box = np.concatenate(obs)
+            corners, group, _, kind = self._buf
+            corners[n : n + n_obs] = rectangle_corners(*box.T)
+            group[n : n + n_obs] = np.concatenate(groups)
+            kind[n : n + n_obs] = KIND_OBSTACLE
+        self._n_obs = n_obs
+        self._write_cars(self._sumo)
 
     def set_sumo_cars(self, cars: SumoCars) -> None:
         """SUMO's own cars (local coordinates) as rectangles."""
-        if len(cars.ids) == 0 and len(self._sumo.ids) == 0:
-            self._sumo = cars
-            return
         self._sumo = cars
-        self._rebuild_others()
+        if len(cars.ids) == 0 and self._n_cars == 0:
+            return
+        self._write_cars(cars)
 
-    def _rebuild_others(self) -> None:
-        """The non-controlled rectangles: obstacles then SUMO cars."""
-        boxes = [b for b in self._obstacles if len(b)]
-        groups = [np.full(len(b), w, np.int64) for w, b in enumerate(self._obstacles) if len(b)]
-        obs = np.concatenate(boxes) if boxes else np.zeros((0, 5))
-        cars = self._sumo
-        corners = np.concatenate(
-            [
-                rectangle_corners(*obs.T) if len(obs) else np.zeros((0, 4, 2)),
-                rectangle_corners(cars.x, cars.y, cars.yaw, cars.length_m, cars.width_m)
-                if len(cars.ids)
-                else np.zeros((0, 4, 2)),
-            ]
-        )
-        group = np.concatenate([*groups, cars.world.astype(np.int64), np.zeros(0, np.int64)])
-        kind = np.concatenate([np.full(len(obs), KIND_OBSTACLE), np.full(len(cars.ids), KIND_SUMO)])
-        n, n_o = self.N, len(group)
-        all_corners = np.concatenate([self._veh_corners, corners.reshape(n_o, 4, 2)])
-        all_group = np.concatenate([self._veh_group, group.astype(np.int64)])
-        self._all = (
-            all_corners,
-            all_group,
-            np.concatenate([self.owner, np.full(n_o, -1, np.int64)]),
-            np.concatenate([np.full(n, KIND_CONTROLLED, np.int64), kind.astype(np.int64)]),
-        )
-        self._veh_corners, self._veh_group = all_corners[:n], all_group[:n]
+    def _reserve(self, extra: int) -> None:
+        need = self.N + extra
+        if need > self._buf[0].shape[0]:
+            self._alloc(max(need, 2 * self._buf[0].shape[0]))
+
+    def _write_cars(self, cars: SumoCars) -> None:
+        """SUMO's cars into the rows after the obstacles (numba, no per-car Python)."""
+        k = len(cars.ids)
+        self._reserve(self._n_obs + k)
+        lo = self.N + self._n_obs
+        corners, group, owner, kind = self._buf
+        if k and not fill_rectangle_corners(
+            *(np.ascontiguousarray(a, dtype=np.float64)
+              for a in (cars.x, cars.y, cars.yaw, cars.length_m, cars.width_m)),
+            corners[lo : lo + k],
+        ):  # fmt: skip
+            raise ValueError("length and width must be >= 0 [m]")
+        group[lo : lo + k] = cars.world
+        owner[lo : lo + k] = -1
+        kind[lo : lo + k] = KIND_SUMO
+        self._n_cars = k
+        self._set_views()
 
     def update_vehicles(self, state: np.ndarray, racing: np.ndarray) -> None:
         """Rectangles of the controlled vehicles from the state array; non-racing hidden."""
