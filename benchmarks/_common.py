@@ -14,6 +14,7 @@ import time
 import warnings
 from collections.abc import Callable, Iterable
 from importlib import metadata
+from itertools import chain
 from pathlib import Path
 from typing import Any
 
@@ -126,15 +127,16 @@ class CheapController:
         self.plan = np.stack(
             [
                 speed_profile(
-                    t.lane_curvature[k], t.ds_m, speed_factor * p.top_speed_mps,
-                    0.7 * mu * G_MPS2, 0.5 * mu * G_MPS2,
+                    t.lane_curvature[k],
+                    t.ds_m,
+                    speed_factor * p.top_speed_mps,
+                    0.7 * mu * G_MPS2,
+                    0.5 * mu * G_MPS2,
                 )
                 for k in range(t.n_lanes)
             ]
         )
-        self.g = (
-            np.arange(world.B)[:, None] * world.V + world.agent_slots[None, :]
-        ).reshape(-1)
+        self.g = (np.arange(world.B)[:, None] * world.V + world.agent_slots[None, :]).reshape(-1)
         self.world_of = world.world_of[self.g]
         self.lane = world.lane[self.g]
         self.front = np.flatnonzero(np.abs(np.degrees(world.ray_angles_rad)) <= 4.5)
@@ -205,19 +207,20 @@ class BackgroundTraffic:
     """About `target` SUMO-driven cars on world 0's course: spread along the route after a
     reset (away from the AVs' start block and the boxes), topped up at the route's start
     as cars leave at its end. Cars that SUMO could not insert are removed, so no pending
-    insertion is retried every step."""
+    insertion is retried every step. `BareTraffic` does the same on a bare libsumo."""
 
     SPACING_MIN_M = 7.5  # car 3.6 m + SUMO's 2.5 m min gap + a little
 
-    def __init__(self, world: WorldBatch, target: int):
+    def __init__(self, world: WorldBatch | None, target: int, net_file: Any = None,
+                 route: Any = None):  # fmt: skip
         import sumolib  # only here: edge and lane lengths of the net
 
         self.world, self.target = world, int(target)
-        net = sumolib.net.readNet(str(world.cfg.track.net))
-        self.route = list(world.cfg.track.route)
-        self.lane_len = [
-            [ln.getLength() for ln in net.getEdge(e).getLanes()] for e in self.route
-        ]
+        if world is not None:
+            net_file, route = world.cfg.track.net, world.cfg.track.route
+        net = sumolib.net.readNet(str(net_file))
+        self.route = list(route)
+        self.lane_len = [[ln.getLength() for ln in net.getEdge(e).getLanes()] for e in self.route]
         self.edge_s0 = np.concatenate([[0.0], np.cumsum([max(x) for x in self.lane_len])])[:-1]
         self.bridge: Any = None
         self.serial = 0
@@ -229,33 +232,52 @@ class BackgroundTraffic:
     def _route(self, k: int) -> str:
         return f"bench_bg_r{k}"
 
+    # what the traffic asks of the simulation (the world's bridge here, libsumo in BareTraffic)
+    def _sim_add_route(self, route_id: str, k: int) -> None:
+        w = self.world
+        self.bridge.add_route(route_id, [w.sumo.edge_id(0, e) for e in self.route[k:]])
+
+    def _sim_add(self, vid: str, route_id: str, pos_m: float, lane: int, speed: Any) -> None:
+        self.bridge.add_traffic_vehicle(
+            vid, route_id=route_id, type_id=HUMAN_TYPE, depart_pos_m=pos_m,
+            depart_lane=lane, depart_speed=speed,
+        )  # fmt: skip
+
+    def _sim_remove(self, vid: str) -> None:
+        self.bridge.remove(vid)
+
+    def _present(self) -> set[str]:
+        return set(self.world.geometry.sumo_cars.ids)
+
     def _add(self, k: int, pos_m: float, lane: int, speed: float | str) -> None:
         self.serial += 1
         vid = f"w0_bg{self.serial}"
-        self.bridge.add_traffic_vehicle(
-            vid, route_id=self._route(k), type_id=HUMAN_TYPE, depart_pos_m=pos_m,
-            depart_lane=lane, depart_speed=speed,
-        )  # fmt: skip
+        self._sim_add(vid, self._route(k), pos_m, lane, speed)
         self.pending.add(vid)
 
     def populate(self) -> None:
         """Spread `target` cars over both lanes of the course, after world.reset()."""
+        w = self.world
+        self.bridge = w.sumo.bridge
+        boxes = w.obstacle_sd[0][:, 0] if len(w.obstacle_sd[0]) else np.zeros(0)
+        self.spread(float(w.s.max()) + 12.0, boxes)
+
+    def spread(self, block_end_s: float, boxes_s: np.ndarray) -> None:
+        """Spread `target` cars over both lanes from `block_end_s` [m] on, away from the
+        boxes at `boxes_s` [m] along the course."""
         self.pending.clear()
         self.alive.clear()
         if self.target <= 0:
             return
-        w = self.world
-        self.bridge = w.sumo.bridge
         for k in range(len(self.route)):  # a no-op for routes the bridge already has
-            self.bridge.add_route(self._route(k), [w.sumo.edge_id(0, e) for e in self.route[k:]])
-        block_end = float(w.s.max()) + 12.0
-        boxes = w.obstacle_sd[0][:, 0] if len(w.obstacle_sd[0]) else np.zeros(0)
+            self._sim_add_route(self._route(k), k)
+        boxes = np.asarray(boxes_s, dtype=np.float64)
         free: list[tuple[int, float, int]] = []
         for k, lens in enumerate(self.lane_len):
             for lane, length in enumerate(lens[:2]):
                 for pos in np.arange(self.SPACING_MIN_M, length - 2.0, 1.0):
                     s = self.edge_s0[k] + pos
-                    if s < block_end or (len(boxes) and np.abs(boxes - s).min() < 8.0):
+                    if s < block_end_s or (len(boxes) and np.abs(boxes - s).min() < 8.0):
                         continue
                     free.append((k, float(pos), lane))
         # free holds candidate spots 1 m apart: spread the target evenly over them
@@ -273,12 +295,12 @@ class BackgroundTraffic:
         """Book-keeping after world.step(): drop failed insertions, top up at the start."""
         if self.target <= 0:
             return
-        now = set(self.world.geometry.sumo_cars.ids)
+        now = self._present()
         entered = self.pending & now
         self.alive |= entered
         stuck = self.pending - entered
         for vid in stuck:  # SUMO could not insert it at once: take it out, try later
-            self.bridge.remove(vid)
+            self._sim_remove(vid)
         self.pending.clear()
         self.alive &= now
         self.present_sum += len(self.alive)
@@ -292,6 +314,30 @@ class BackgroundTraffic:
         m = self.present_sum / self.present_n if self.present_n else 0.0
         self.present_sum = self.present_n = 0
         return m
+
+
+class BareTraffic(BackgroundTraffic):
+    """`BackgroundTraffic` on a bare libsumo (`api`), for the traffic floor: the same
+    spread, ids, top-up and removal, the type a copy of SUMO's default with our size."""
+
+    def __init__(self, api: Any, target: int, net_file: Any, route: Any) -> None:
+        super().__init__(None, target, net_file, route)
+        self.api = api
+        self.ids: tuple[str, ...] = ()
+
+    def _sim_add_route(self, route_id: str, k: int) -> None:
+        if route_id not in self.api.route.getIDList():
+            self.api.route.add(route_id, self.route[k:])
+
+    def _sim_add(self, vid: str, route_id: str, pos_m: float, lane: int, speed: Any) -> None:
+        self.api.vehicle.add(vid, route_id, typeID="human", depart="now", departLane=str(lane),
+                             departPos=repr(float(pos_m)), departSpeed=str(speed))  # fmt: skip
+
+    def _sim_remove(self, vid: str) -> None:
+        self.api.vehicle.remove(vid)
+
+    def _present(self) -> set[str]:
+        return set(self.ids)
 
 
 # -- many-AV scenarios -----------------------------------------------------------------
@@ -317,6 +363,53 @@ def write_many_av_scenario(folder: Path, n_avs: int) -> Path:
 
 
 # -- the two baselines: bare libsumo and highway-env ------------------------------------
+LAP_AV_IDS = ["w0_blue", "w0_red"]
+
+
+def lap_poses() -> list[list[tuple[float, float, float]]]:
+    """A lap at 8 m/s on each lane's centre line (blue right, red left) of the urban
+    track, as SUMO front-bumper poses (x, y [m], angle [deg]) per control step."""
+    from cosim.scenario.loader import load_scenario
+    from cosim.sumo_coords import centre_to_front_bumper, yaw_to_sumo_angle_deg
+    from cosim.track import load_track
+    from cosim.vehicle import vehicle_params
+
+    cfg = load_scenario(SCENARIOS / "stage4_bidirectional.toml")
+    p, t = vehicle_params(cfg.physics), cfg.track
+    track = load_track(t.net, t.route, start_s_m=t.start_s_m,
+                       finish_from_end_m=t.finish_from_end_m)  # fmt: skip
+    s = np.arange(track.start_s_m, track.finish_s_m - 2.0, 8.0 * cfg.physics.control_dt_s)
+    poses = []
+    for lane in range(len(LAP_AV_IDS)):
+        x, y, yaw = track.pose_on_lane(lane, s)
+        xf, yf = centre_to_front_bumper(x, y, yaw, p.length_m)
+        nav = yaw_to_sumo_angle_deg(yaw)
+        poses.append(list(zip(xf.tolist(), yf.tolist(), np.asarray(nav).tolist(), strict=True)))
+    return poses
+
+
+def add_lap_avs(api: Any, route_id: str) -> None:
+    """The two AVs of `lap_poses` into a bare libsumo, as the bridge adds controlled cars."""
+    from cosim.scenario.loader import load_scenario
+    from cosim.sumo_bridge import (
+        CONTROLLED_SPEED_FACTOR,
+        LANE_CHANGE_MODE_CONTROLLED,
+        SPEED_MODE_CONTROLLED,
+    )
+    from cosim.vehicle import vehicle_params
+
+    p = vehicle_params(load_scenario(SCENARIOS / "stage4_bidirectional.toml").physics)
+    api.vehicletype.copy("DEFAULT_VEHTYPE", "av")
+    api.vehicletype.setLength("av", p.length_m)
+    api.vehicletype.setWidth("av", p.width_m)
+    api.vehicletype.setMaxSpeed("av", p.top_speed_mps)
+    for vid in LAP_AV_IDS:
+        api.vehicle.add(vid, route_id, typeID="av", depart="now", departSpeed="0")
+        api.vehicle.setSpeedMode(vid, SPEED_MODE_CONTROLLED)
+        api.vehicle.setLaneChangeMode(vid, LANE_CHANGE_MODE_CONTROLLED)
+        api.vehicle.setSpeedFactor(vid, CONTROLLED_SPEED_FACTOR)
+
+
 class FloorCase:
     """(a) bare libsumo: what coopdrive's stage-4 step asks of SUMO, and nothing else;
     with `obstacles`, also the stage-4 boxes as stopped SUMO vehicles (as the bridge adds
@@ -329,22 +422,13 @@ class FloorCase:
 
         from cosim.scenario.loader import load_scenario
         from cosim.sumo_bridge import (
-            CONTROLLED_SPEED_FACTOR,
             KEEP_ROUTE_FREE,
-            LANE_CHANGE_MODE_CONTROLLED,
             MATCH_THRESHOLD_M,
             OBSTACLE_STOP_S,
-            SPEED_MODE_CONTROLLED,
         )
-        from cosim.sumo_coords import centre_to_front_bumper, yaw_to_sumo_angle_deg
-        from cosim.track import load_track
-        from cosim.vehicle import vehicle_params
 
         cfg = load_scenario(SCENARIOS / "stage4_bidirectional.toml")
-        p = vehicle_params(cfg.physics)
         t = cfg.track
-        track = load_track(t.net, t.route, start_s_m=t.start_s_m,
-                           finish_from_end_m=t.finish_from_end_m)  # fmt: skip
         self.api = api = libsumo
         api.start([
             "sumo", "-n", str(URBAN_NET), "--seed", "1", "--step-length", "0.1",
@@ -352,24 +436,8 @@ class FloorCase:
             "--no-step-log", "true", "--no-warnings", "true", "--begin", "0",
         ])  # fmt: skip
         api.route.add("course", list(t.route))
-        api.vehicletype.copy("DEFAULT_VEHTYPE", "av")
-        api.vehicletype.setLength("av", p.length_m)
-        api.vehicletype.setWidth("av", p.width_m)
-        api.vehicletype.setMaxSpeed("av", p.top_speed_mps)
-        # a lap at 8 m/s on each lane's centre line, as front-bumper poses
-        s = np.arange(track.start_s_m, track.finish_s_m - 2.0, 8.0 * cfg.physics.control_dt_s)
-        self.poses = []
-        self.ids = ["w0_blue", "w0_red"]
-        for lane, vid in enumerate(self.ids):
-            x, y, yaw = track.pose_on_lane(lane, s)
-            xf, yf = centre_to_front_bumper(x, y, yaw, p.length_m)
-            nav = yaw_to_sumo_angle_deg(yaw)
-            self.poses.append(list(zip(xf.tolist(), yf.tolist(), np.asarray(nav).tolist(),
-                                       strict=True)))  # fmt: skip
-            api.vehicle.add(vid, "course", typeID="av", depart="now", departSpeed="0")
-            api.vehicle.setSpeedMode(vid, SPEED_MODE_CONTROLLED)
-            api.vehicle.setLaneChangeMode(vid, LANE_CHANGE_MODE_CONTROLLED)
-            api.vehicle.setSpeedFactor(vid, CONTROLLED_SPEED_FACTOR)
+        self.ids, self.poses = LAP_AV_IDS, lap_poses()
+        add_lap_avs(api, "course")
         if obstacles:
             last = t.route[-1]
             api.vehicletype.copy("DEFAULT_VEHTYPE", "box")
@@ -378,8 +446,15 @@ class FloorCase:
             for i, (lane, pos) in enumerate(self.FLOOR_BOXES):
                 box = f"w0_obs{i + 1}"
                 api.route.add(f"r_{box}", [last])
-                api.vehicle.add(box, f"r_{box}", typeID="box", depart="now",
-                                departLane=str(lane), departPos=str(pos), departSpeed="0")
+                api.vehicle.add(
+                    box,
+                    f"r_{box}",
+                    typeID="box",
+                    depart="now",
+                    departLane=str(lane),
+                    departPos=str(pos),
+                    departSpeed="0",
+                )
                 api.vehicle.setStop(box, last, pos, lane, OBSTACLE_STOP_S, 0)
                 api.vehicle.setLaneChangeMode(box, 0)
         self.move_args = (KEEP_ROUTE_FREE, MATCH_THRESHOLD_M)  # as the bridge: 2, 10 m
@@ -411,6 +486,102 @@ class FloorCase:
         elapsed = now() - t0
         self.k += n
         return {"elapsed_s": elapsed, "steps": n, "agent_steps": 2 * n}
+
+    def close(self) -> None:
+        """Close the simulation."""
+        self.api.close()
+
+
+class TrafficFloorCase:
+    """Bare libsumo with about `n_cars` SUMO-driven cars (the same spread, ids, top-up and
+    removals as the world's `BackgroundTraffic`, the 2 stage-4 boxes as stopped cars):
+    each step is `simulationStep` plus every car's position, angle and speed read the
+    cheapest way libsumo allows (the id list, then its compiled getters mapped over it)."""
+
+    def __init__(self, n_cars: int = 100, avs: bool = False) -> None:
+        import libsumo
+
+        from cosim.scenario.loader import load_scenario
+        from cosim.sumo_bridge import KEEP_ROUTE_FREE, MATCH_THRESHOLD_M, OBSTACLE_STOP_S
+        from cosim.vehicle import vehicle_params
+
+        cfg = load_scenario(SCENARIOS / "stage1_blue_solo.toml")
+        self.p, t = vehicle_params(cfg.physics), cfg.track
+        self.api = libsumo
+        self.args = [
+            "-n", str(URBAN_NET), "--step-length", "0.1", "--time-to-teleport", "-1",
+            "--collision.action", "warn", "--no-step-log", "true", "--no-warnings", "true",
+            "--begin", "0",
+        ]  # fmt: skip
+        self.route = list(t.route)
+        self.stop_s = OBSTACLE_STOP_S
+        self.traffic = BareTraffic(libsumo, n_cars, URBAN_NET, self.route)
+        # the world's start block: start line + half the start jitter + a second AV + 12 m
+        self.block_end_s = t.start_s_m + 0.5 * cfg.start.s_jitter_m + 8.0 + 12.0
+        last0 = self.traffic.edge_s0[-1]
+        self.boxes_s = np.array([last0 + pos - 1.0 for _, pos in FloorCase.FLOOR_BOXES])
+        libsumo.start(["sumo", *self.args, "--seed", "1"])
+        self.n_agents = 0
+        self.poses = lap_poses() if avs else []
+        self.move_args = (KEEP_ROUTE_FREE, MATCH_THRESHOLD_M)
+
+    def _restart(self, seed: int) -> None:
+        """Reload SUMO (as a world reset does) with the type, the boxes and the cars."""
+        api, p = self.api, self.p
+        api.load([*self.args, "--seed", str(1 + seed)])
+        api.vehicletype.copy("DEFAULT_VEHTYPE", "human")
+        api.vehicletype.setLength("human", p.length_m)
+        api.vehicletype.setWidth("human", p.width_m)
+        api.vehicletype.setMaxSpeed("human", p.top_speed_mps)
+        api.vehicletype.copy("DEFAULT_VEHTYPE", "box")
+        api.vehicletype.setLength("box", 2.0)
+        api.vehicletype.setWidth("box", 2.0)
+        last = self.route[-1]
+        for i, (lane, pos) in enumerate(FloorCase.FLOOR_BOXES):
+            box = f"w0_obs{i + 1}"
+            api.route.add(f"r_{box}", [last])
+            api.vehicle.add(
+                box,
+                f"r_{box}",
+                typeID="box",
+                depart="now",
+                departLane=str(lane),
+                departPos=str(pos),
+                departSpeed="0",
+            )
+            api.vehicle.setStop(box, last, pos, lane, self.stop_s, 0)
+        self.traffic.spread(self.block_end_s, self.boxes_s)
+        if self.poses:
+            add_lap_avs(api, self.traffic._route(0))
+
+    def run(self, n: int, seed: int = 0) -> dict[str, Any]:
+        """Reload with `seed`, then n steps: step + read (timed), traffic top-up (untimed)."""
+        from libsumo import _libsumo as raw  # the compiled getters (no Python per call)
+
+        self._restart(seed)
+        step, id_list = self.api.simulationStep, raw.vehicle_getIDList
+        gp, ga, gs = raw.vehicle_getPosition, raw.vehicle_getAngle, raw.vehicle_getSpeed
+        fromiter, flat, f64 = np.fromiter, chain.from_iterable, np.float64
+        tr, now, elapsed = self.traffic, time.perf_counter, 0.0
+        move, poses, ours = self.api.vehicle.moveToXY, self.poses, frozenset(LAP_AV_IDS)
+        keep_route, match_m = self.move_args
+        for i in range(n):
+            t0 = now()
+            for vid, lap in zip(LAP_AV_IDS, poses, strict=False):
+                xf, yf, nav = lap[i % len(lap)]
+                move(vid, "", -1, xf, yf, nav, keep_route, match_m)
+            step()
+            ids = id_list()
+            k = len(ids)
+            xy = fromiter(flat(map(gp, ids)), f64, 2 * k)
+            angle = fromiter(map(ga, ids), f64, k)
+            speed = fromiter(map(gs, ids), f64, k)
+            elapsed += now() - t0
+            tr.ids = [v for v in ids if v not in ours] if poses else ids
+            tr.after_step()
+        del xy, angle, speed
+        return {"elapsed_s": elapsed, "steps": n, "agent_steps": n,
+                "background_cars": tr.mean_present()}  # fmt: skip
 
     def close(self) -> None:
         """Close the simulation."""

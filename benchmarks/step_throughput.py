@@ -8,7 +8,10 @@ Cases (each in its own spawned process: libsumo is one simulation per process):
   (c) vec{B}    agents.vec_env.BatchedVecEnv(stage1_blue_solo, B worlds), B = 8, 16, 32;
   (d) highway   gymnasium.make("racetrack-v0"), random actions, no rendering;
   scale_{n}_{k} n agent AVs in one world with k SUMO background cars (n = 2, 8, 32;
-                k = 0, 100): microseconds per agent-step.
+                k = 0, 100): microseconds per agent-step;
+  (e) traffic_floor  bare libsumo with the same ~100 cars: step + every car's pose read,
+      beside scale_2_100 (2 AVs + the same cars in the world); traffic_floor_avs the
+      same plus 2 cars moved along the lanes (what SUMO does for the world's 2 AVs).
 Repetitions are interleaved (round-robin in a shuffled order) and reported as medians.
 Run ``python benchmarks/step_throughput.py --help``; see benchmarks/README.md.
 """
@@ -46,23 +49,27 @@ STEPS = {
     "vec": (700, 150, 10),
     "highway": (40, 8, 3),
     "scale": (700, 150, 20),
+    "traffic": (700, 150, 20),
 }
 WARM_SEED = 10_000
 REPS = (7, 2)
 HIGHWAY_STEPS_GOAL_RATIO = 50.0
 VEC_GOAL_STEPS_PER_S = 20000.0
+TRAFFIC_GOAL_RATIO = 1.5  # world step with 2 AVs + the cars / bare libsumo with the cars
+TRAFFIC_CARS = 100
 
 
 def case_names() -> list[str]:
     """Every case of a run, in start-up order (stage4 first: it fills numba's cache)."""
     names = ["stage4", "stage4_prof", "floor", "floor_boxes", "highway"]
+    names += ["traffic_floor", "traffic_floor_avs"]
     names += [f"vec{b}" for b in VEC_SIZES]
     names += [f"scale_{n}_{k}" for n in SCALE_AVS for k in SCALE_BG]
     return names
 
 
 def _family(name: str) -> str:
-    for fam in ("stage4", "vec", "scale", "floor"):
+    for fam in ("stage4", "vec", "scale", "floor", "traffic"):
         if name.startswith(fam):
             return fam
     return name
@@ -194,6 +201,8 @@ class VecCase:
 
 def build_case(name: str, actions: str) -> Any:
     """The runner object of case `name`."""
+    if name.startswith("traffic_floor"):
+        return common.TrafficFloorCase(TRAFFIC_CARS, avs=name.endswith("_avs"))
     if name.startswith("floor"):
         return common.FloorCase(obstacles=name == "floor_boxes")
     if name == "highway":
@@ -310,6 +319,35 @@ def _profile(reps: list[dict[str, Any]]) -> dict[str, float]:
     return {k: common.spread(v)["median"] for k, v in per.items()}
 
 
+def _traffic_ratio(cases: dict, res: dict, ratios: dict, bare: str = "traffic_floor") -> None:
+    """(e): the world with 2 AVs among ~100 SUMO cars against bare libsumo with the cars."""
+    name = f"scale_2_{TRAFFIC_CARS}"
+    world_us = cases[name]["us_per_step"]["median"]
+    bare_us = cases[bare]["us_per_step"]["median"]
+    paired = common.spread(
+        (w["elapsed_s"] / w["steps"]) / (b["elapsed_s"] / b["steps"])
+        for w, b in zip(res[name], res[bare], strict=False)
+    )
+    key = "traffic_world_over_bare" + bare[len("traffic_floor") :]
+    ratios[key] = world_us / bare_us
+    ratios[f"{key}_paired"] = paired
+    cars_w = float(np.mean([x["background_cars"] for x in res[name]]))
+    cars_b = float(np.mean([x["background_cars"] for x in res[bare]]))
+    if bare.endswith("_avs"):
+        print(
+            f"  (e)/(e')     = {world_us / bare_us:7.2f}x   "
+            f"[{paired['min']:.2f} - {paired['max']:.2f}]   the same world step / bare libsumo "
+            f"with the cars and 2 moved AVs {bare_us:,.0f} us"
+        )
+        return
+    print(
+        f"  (e)          = {world_us / bare_us:7.2f}x   "
+        f"[{paired['min']:.2f} - {paired['max']:.2f}]"
+        f"   goal <= {TRAFFIC_GOAL_RATIO}x: world step with 2 AVs + {cars_w:.0f} SUMO cars "
+        f"{world_us:,.0f} us / bare libsumo with {cars_b:.0f} cars {bare_us:,.0f} us"
+    )
+
+
 def report(machine: dict, raw: dict, args: argparse.Namespace, total_s: float) -> dict:
     """Print the results; return them as one JSON-ready dict."""
     res = raw["results"]
@@ -324,19 +362,25 @@ def report(machine: dict, raw: dict, args: argparse.Namespace, total_s: float) -
     }
     med = {n: c["steps_per_s"]["median"] for n, c in cases.items()}
     m = machine
-    print(f"coopdrive step throughput: {raw['reps']} interleaved repetitions per case, "
-          f"medians [min - max]; actions: {args.actions}")
-    print(f"machine: {m['cpu_model']}, {m['cpu_count']} CPUs ({m['cpu_usable']} usable, "
-          f"load {m['load_avg_1min']:.2f}); Python {m['python']}, numpy {m['numpy']}, "
-          f"numba {m['numba']}, libsumo {m['libsumo']}, gymnasium {m['gymnasium']}, "
-          f"highway-env {m['highway-env']}, SB3 {m['stable-baselines3']}, torch {m['torch']}")
+    print(
+        f"coopdrive step throughput: {raw['reps']} interleaved repetitions per case, "
+        f"medians [min - max]; actions: {args.actions}"
+    )
+    print(
+        f"machine: {m['cpu_model']}, {m['cpu_count']} CPUs ({m['cpu_usable']} usable, "
+        f"load {m['load_avg_1min']:.2f}); Python {m['python']}, numpy {m['numpy']}, "
+        f"numba {m['numba']}, libsumo {m['libsumo']}, gymnasium {m['gymnasium']}, "
+        f"highway-env {m['highway-env']}, SB3 {m['stable-baselines3']}, torch {m['torch']}"
+    )
     print()
 
     def line(label: str, name: str, key: str = "steps_per_s", unit: str = "steps/s") -> None:
         sp = cases[name][key]
         us = cases[name]["us_per_step"]["median"]
-        print(f"{label:<44} {_fmt(sp['median']):>9} {unit:<13} "
-              f"[{_fmt(sp['min'])} - {_fmt(sp['max'])}]   {_fmt(us)} us/step")
+        print(
+            f"{label:<44} {_fmt(sp['median']):>9} {unit:<13} "
+            f"[{_fmt(sp['min'])} - {_fmt(sp['max'])}]   {_fmt(us)} us/step"
+        )
 
     line("(a) bare libsumo floor, 2 moved cars", "floor")
     line("    the same + 2 boxes (stopped SUMO cars)", "floor_boxes")
@@ -361,6 +405,9 @@ def report(machine: dict, raw: dict, args: argparse.Namespace, total_s: float) -
         line(f"(c) BatchedVecEnv stage 1, B = {b}", f"vec{b}", "agent_steps_per_s",
              "agent-steps/s")  # fmt: skip
     line("(d) highway-env racetrack-v0", "highway")
+    line(f"(e) {TRAFFIC_CARS} SUMO cars, bare libsumo", "traffic_floor")
+    line("    the same + 2 moved AVs (as (a))", "traffic_floor_avs")
+    line("    2 AVs + the same cars in the world", f"scale_2_{TRAFFIC_CARS}")
     ratios = {
         "b_over_d": med["stage4"] / med["highway"],
         "b_over_d_paired": _paired(res["stage4"], res["highway"]),
@@ -374,17 +421,24 @@ def report(machine: dict, raw: dict, args: argparse.Namespace, total_s: float) -
     print()
     print("ratios (of the medians; [min - max] of the per-round ratios):")
     bd = ratios["b_over_d_paired"]
-    print(f"  (b)/(d)      = {ratios['b_over_d']:7.1f}x   [{bd['min']:.1f} - {bd['max']:.1f}]"
-          f"   goal >= {HIGHWAY_STEPS_GOAL_RATIO:.0f}x")
+    print(
+        f"  (b)/(d)      = {ratios['b_over_d']:7.1f}x   [{bd['min']:.1f} - {bd['max']:.1f}]"
+        f"   goal >= {HIGHWAY_STEPS_GOAL_RATIO:.0f}x"
+    )
     for b in VEC_SIZES:
-        print(f"  (c)/20000    = {ratios[f'c{b}_over_20000']:7.2f}    at B = {b:<3}"
-              "      goal >= 1")
+        print(f"  (c)/20000    = {ratios[f'c{b}_over_20000']:7.2f}    at B = {b:<3}      goal >= 1")
     ba = ratios["b_over_a_paired"]
-    print(f"  (b)/(a)      = {ratios['b_over_a']:7.3f}    [{ba['min']:.3f} - {ba['max']:.3f}]"
-          f"   a world step costs {1 / ratios['b_over_a']:.0f}x the bare SUMO floor")
+    print(
+        f"  (b)/(a)      = {ratios['b_over_a']:7.3f}    [{ba['min']:.3f} - {ba['max']:.3f}]"
+        f"   a world step costs {1 / ratios['b_over_a']:.0f}x the bare SUMO floor"
+    )
+    _traffic_ratio(cases, res, ratios)
+    _traffic_ratio(cases, res, ratios, "traffic_floor_avs")
     print()
-    print("cost per agent-step [us], one world, every AV an agent: median [min - max], "
-          "share of AVs racing, world step")
+    print(
+        "cost per agent-step [us], one world, every AV an agent: median [min - max], "
+        "share of AVs racing, world step"
+    )
     print((f"  {'AVs':>4}  " + "".join(f"{f'{k} SUMO cars':<40}" for k in SCALE_BG)).rstrip())
     scaling = {}
     for n in SCALE_AVS:
@@ -399,15 +453,19 @@ def report(machine: dict, raw: dict, args: argparse.Namespace, total_s: float) -
                 "us_per_agent_step": us, "racing_fraction": racing, "background_cars": bg,
                 "ms_per_world_step": step_ms,
             }  # fmt: skip
-            cell = (f"{us['median']:6.0f} [{us['min']:.0f} - {us['max']:.0f}] "
-                    f"{100 * racing:3.0f}% {step_ms:5.2f} ms")
+            cell = (
+                f"{us['median']:6.0f} [{us['min']:.0f} - {us['max']:.0f}] "
+                f"{100 * racing:3.0f}% {step_ms:5.2f} ms"
+            )
             cells.append(f"{cell:<40}")
         print((f"  {n:>4}  " + "".join(cells)).rstrip())
     bgs = [v["background_cars"] for k, v in scaling.items() if not k.endswith("_0_cars")]
     print(f"  (background cars present: {min(bgs):.0f} - {max(bgs):.0f} on average per cell)")
     print()
-    print(f"total {total_s:.0f} s (start-up {raw['setup_s']:.0f} s, measuring "
-          f"{raw['measure_s']:.0f} s)")
+    print(
+        f"total {total_s:.0f} s (start-up {raw['setup_s']:.0f} s, measuring "
+        f"{raw['measure_s']:.0f} s)"
+    )
     return {
         "machine": machine,
         "settings": {"quick": args.quick, "reps": raw["reps"], "actions": args.actions,
