@@ -2,9 +2,9 @@
 
 Each round runs every case once per checkout, alternating, each in a fresh process with
 that checkout first on PYTHONPATH, so machine noise hits both alike; prints medians and
-the ratio B / A. Cases: ``stage4`` (the two-AV stage-4 world, world steps/s) and
-``vec16`` (the batched VecEnv with 16 stage-1 worlds, agent-steps/s), as in
-step_throughput.py.
+the ratio B / A. Cases: ``stage4`` (the two-AV stage-4 world, world steps/s),
+``vec8`` / ``vec16`` (the batched VecEnv with 8 / 16 stage-1 worlds, agent-steps/s) and
+``traffic`` (2 AVs among ~100 SUMO cars, world steps/s), as in step_throughput.py.
 
     git worktree add /tmp/base HEAD~3
     python benchmarks/ab_checkouts.py /tmp/base . --rounds 3
@@ -25,12 +25,12 @@ import json, sys
 sys.path.insert(0, "benchmarks")
 import step_throughput as st
 case = sys.argv[1]
-if case == "stage4":
-    c = st.WorldCase("stage4", "controller")
+if case in ("stage4", "traffic"):
+    c = st.WorldCase("stage4" if case == "stage4" else "scale_2_100", "controller")
     c.run(300, 10000)
-    out = [700 / c.run(700, s)["elapsed_s"] for s in range(4)]
+    out = [700 / c.run(700, s)["elapsed_s"] for s in range(4 if case == "stage4" else 3)]
 else:
-    c = st.VecCase(16, "controller")
+    c = st.VecCase(int(case[3:]), "controller")
     c.run(100, 10000)
     out = [r["agent_steps"] / r["elapsed_s"] for r in (c.run(700, s) for s in range(3))]
 c.close()
@@ -55,7 +55,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("a", type=Path, help="checkout A (the baseline)")
     ap.add_argument("b", type=Path, help="checkout B")
     ap.add_argument("--rounds", type=int, default=3, help="rounds (default 3)")
-    ap.add_argument("--cases", nargs="+", default=["stage4", "vec16"], choices=["stage4", "vec16"])
+    ap.add_argument("--cases", nargs="+", default=["stage4", "vec16"],
+                    choices=["stage4", "vec8", "vec16", "traffic"])  # fmt: skip
     args = ap.parse_args(argv)
     trees = {"A": args.a.resolve(), "B": args.b.resolve()}
     rates: dict[tuple[str, str], list[float]] = {}
@@ -65,7 +66,7 @@ def main(argv: list[str] | None = None) -> int:
                 rates.setdefault((name, case), []).extend(run_case(tree, case))
     for case in args.cases:
         med = {n: statistics.median(rates[(n, case)]) for n in trees}
-        unit = "world steps/s" if case == "stage4" else "agent-steps/s"
+        unit = "agent-steps/s" if case.startswith("vec") else "world steps/s"
         ratio = med["B"] / med["A"]
         print(f"{case}: A {med['A']:,.0f}  B {med['B']:,.0f} {unit}  ratio B/A {ratio:.3f}")
     return 0

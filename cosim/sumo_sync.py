@@ -36,9 +36,19 @@ class SumoCars:
 
     @classmethod
     def empty(cls) -> SumoCars:
-        """No SUMO cars."""
-        z = np.zeros(0)
-        return cls(np.zeros(0, dtype=np.int64), z, z, z, z, z, z, ())
+        """No SUMO cars (one shared, read-only instance: asked for every step)."""
+        return _NO_CARS
+
+
+def _no_cars() -> SumoCars:
+    z = np.zeros(0)
+    z.flags.writeable = False
+    w = np.zeros(0, dtype=np.int64)
+    w.flags.writeable = False
+    return SumoCars(w, z, z, z, z, z, z, ())
+
+
+_NO_CARS = _no_cars()
 
 
 class SumoSync:

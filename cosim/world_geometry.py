@@ -134,7 +134,7 @@ class SceneGeometry:
             self._width,
             self._veh_corners,
         )
-        np.copyto(self._veh_group, np.where(racing, self.world_of, _HIDDEN))
+        _groups_into(racing, self.world_of, self._veh_group)
 
     def _rects(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """All rectangles: corners (M,4,2), group, owner, kind (controlled ones first)."""
@@ -230,3 +230,10 @@ def _crash_codes(
             elif hit_static[i] or lane_now[i] < 0:
                 code = CRASH_BORDER
         out[i] = code
+
+
+@numba.njit(cache=True)
+def _groups_into(racing: np.ndarray, world_of: np.ndarray, out: np.ndarray) -> None:
+    """Group of each controlled vehicle's rectangle: its world if racing, else hidden."""
+    for i in range(out.shape[0]):
+        out[i] = world_of[i] if racing[i] else _HIDDEN
