@@ -12,8 +12,10 @@ from cosim import dynamics
 from cosim.scenario.loader import load_scenario
 from cosim.sensors import cast_rays, rectangle_corners
 from cosim.sumo_coords import front_bumper_to_centre, sumo_angle_deg_to_yaw
+from cosim.sumo_sync import SumoCars
+from cosim.vehicle import vehicle_params
 from cosim.world import WorldBatch
-from cosim.world_geometry import KIND_CONTROLLED, KIND_OBSTACLE, KIND_SUMO
+from cosim.world_geometry import KIND_CONTROLLED, KIND_OBSTACLE, KIND_SUMO, SceneGeometry
 
 HEAVY = """
 [[traffic.vtypes]]
@@ -76,9 +78,8 @@ def _reference_read(world: WorldBatch) -> tuple:
     return (w, cx - off[:, 0], cy - off[:, 1], yaw, raw[:, 3], dims[:, 0], dims[:, 1]), tuple(ids)
 
 
-def _reference_rects(world: WorldBatch, cars: tuple) -> tuple:
+def _reference_rects(geo: SceneGeometry, cars: tuple) -> tuple:
     """The rectangle buffer as the old rebuild concatenated it: controlled, obstacles, cars."""
-    geo = world.geometry
     w, x, y, yaw, _, length, width = cars
     boxes = [b for b in geo._obstacles if len(b)]
     groups = [np.full(len(b), k, np.int64) for k, b in enumerate(geo._obstacles) if len(b)]
@@ -116,9 +117,10 @@ def test_bulk_read_matches_the_per_car_path(tmp_path, closer, n_worlds) -> None:
         got = (cars.world, cars.x, cars.y, cars.yaw, cars.speed_mps, cars.length_m, cars.width_m)
         for a, b in zip(got, ref, strict=True):
             assert a.dtype == b.dtype and np.array_equal(a, b)
-        for a, b in zip(world.geometry._rects(), _reference_rects(world, ref), strict=True):
+        rects = _reference_rects(world.geometry, ref)
+        for a, b in zip(world.geometry._rects(), rects, strict=True):
             assert a.dtype == b.dtype and np.array_equal(a, b)
-        corners, group, owner, _ = _reference_rects(world, ref)
+        corners, group, owner, _ = rects
         st, racing = world.state, world.status == 0
         dist, hit = cast_rays(
             st[:, dynamics.X : dynamics.Y + 1], st[:, dynamics.YAW], world.ray_angles_rad,
@@ -132,3 +134,27 @@ def test_bulk_read_matches_the_per_car_path(tmp_path, closer, n_worlds) -> None:
             world.reset_worlds(np.flatnonzero(res.over))
     assert most >= 10 * n_worlds  # the worlds really were full of SUMO's cars
     assert (world.ray_hit >= 0).any()
+
+
+def test_rectangle_buffer_grows_and_shrinks_like_the_rebuild(tmp_path) -> None:
+    """Many cars (the buffer doubles), few, none, obstacles replaced in between: the
+    rectangles are always the old concatenation, bit for bit."""
+    cfg = load_scenario(STAGE4)
+    world = WorldBatch(cfg, 2, agents=())  # not started: only its track and geometry
+    geo = SceneGeometry(world.track, 2, world.V, vehicle_params(cfg.physics))
+    rng = np.random.default_rng(3)
+    racing = np.ones(geo.N, dtype=bool)
+    state = np.zeros((geo.N, 7))
+    state[:, :3] = rng.uniform(-50.0, 50.0, (geo.N, 3))
+    for k, n_obs in ((300, 2), (5, 0), (0, 3), (700, 1), (40, 2)):
+        w = np.sort(rng.integers(0, 2, k))
+        x, y, yaw = (rng.uniform(-100.0, 100.0, k) for _ in range(3))
+        length, width = np.full(k, 4.5), np.full(k, 1.9)
+        boxes = np.column_stack([rng.uniform(-9, 9, (n_obs, 3)), np.full((n_obs, 2), 2.0)])
+        geo.set_obstacles(int(k % 2), boxes)
+        cars = SumoCars(w, x, y, yaw, np.zeros(k), length, width, tuple(map(str, range(k))))
+        geo.set_sumo_cars(cars)
+        geo.update_vehicles(state, racing)
+        ref = _reference_rects(geo, (w, x, y, yaw, None, length, width))
+        for a, b in zip(geo._rects(), ref, strict=True):
+            assert a.dtype == b.dtype and np.array_equal(a, b)
