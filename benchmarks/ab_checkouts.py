@@ -21,7 +21,9 @@ import sys
 from pathlib import Path
 
 _CASE = r"""
-import json, sys
+import json, sys, time
+if sys.argv[2] == "cpu":  # the case's own timers read this thread's CPU time
+    time.perf_counter = time.thread_time
 sys.path.insert(0, "benchmarks")
 import step_throughput as st
 case = sys.argv[1]
@@ -38,12 +40,13 @@ print(json.dumps(out))
 """
 
 
-def run_case(tree: Path, case: str) -> list[float]:
-    """Rates of one case in a fresh process of checkout `tree`."""
+def run_case(tree: Path, case: str, clock: str = "wall") -> list[float]:
+    """Rates of one case in a fresh process of checkout `tree` (`clock`: wall or cpu)."""
     env = dict(os.environ, PYTHONPATH=str(tree))
     out = subprocess.run(
-        [sys.executable, "-c", _CASE, case], cwd=tree, env=env, capture_output=True, text=True
-    )
+        [sys.executable, "-c", _CASE, case, clock], cwd=tree, env=env, capture_output=True,
+        text=True,
+    )  # fmt: skip
     if out.returncode != 0:
         raise SystemExit(f"{tree}: case {case} failed:\n{out.stderr[-2000:]}")
     return json.loads(out.stdout.strip().splitlines()[-1])
@@ -57,18 +60,23 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--rounds", type=int, default=3, help="rounds (default 3)")
     ap.add_argument("--cases", nargs="+", default=["stage4", "vec16"],
                     choices=["stage4", "vec8", "vec16", "traffic"])  # fmt: skip
+    ap.add_argument("--cpu-time", action="store_true",
+                    help="time the steps by the process thread's CPU time, not wall time (on "
+                         "a loaded machine: the time the step itself ran)")  # fmt: skip
     args = ap.parse_args(argv)
+    clock = "cpu" if args.cpu_time else "wall"
     trees = {"A": args.a.resolve(), "B": args.b.resolve()}
     rates: dict[tuple[str, str], list[float]] = {}
     for _ in range(args.rounds):
         for name, tree in trees.items():
             for case in args.cases:
-                rates.setdefault((name, case), []).extend(run_case(tree, case))
+                rates.setdefault((name, case), []).extend(run_case(tree, case, clock))
     for case in args.cases:
         med = {n: statistics.median(rates[(n, case)]) for n in trees}
         unit = "agent-steps/s" if case.startswith("vec") else "world steps/s"
         ratio = med["B"] / med["A"]
-        print(f"{case}: A {med['A']:,.0f}  B {med['B']:,.0f} {unit}  ratio B/A {ratio:.3f}")
+        print(f"{case}: A {med['A']:,.0f}  B {med['B']:,.0f} {unit}  ratio B/A {ratio:.3f}"
+              f"  ({clock} time)")  # fmt: skip
     return 0
 
 
