@@ -13,7 +13,7 @@ import itertools
 import math
 import os
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
 from typing import Any
@@ -22,10 +22,13 @@ import numba
 import numpy as np
 
 from cosim import geometry as geo
+from cosim import lane_lines as lines
 from cosim.errors import NetworkError
 
 PROJECT_WINDOW = 50  # local projection search: segments either side of the hint
 _JOIN_TOL_M = 1e-3  # points closer than this are merged when lane pieces are chained [m]
+_SPUR_M = 2.0  # a back-step shorter than this is a piece overlap, not road [m]
+FRAME_MARGIN_M = 2.0  # the frame turns no tighter than the half road width + this [m]
 
 Piece = tuple[np.ndarray, float]  # (M, 2) lane shape [m] and its width [m]
 
@@ -105,11 +108,11 @@ def _lane_pieces(net: Any, edges: list[Any], pick: Callable[[Any], int]) -> list
     return pieces
 
 
-def _chain(pieces: list[Piece], side: float, step_m: float) -> tuple[np.ndarray, np.ndarray]:
-    """Join pieces into one dense polyline (points <= step_m apart) and per-point widths.
+def _chain(pieces: list[Piece]) -> tuple[np.ndarray, np.ndarray]:
+    """Join pieces into one polyline with SUMO's own vertices and the width of each segment.
 
-    The joined line is shifted left by side * width / 2 (vertex normals, so joints stay
-    smooth); gaps between pieces become straight segments.
+    Consecutive pieces share their end points (SUMO joins lanes exactly); a gap between two
+    pieces becomes a straight segment.
     """
     pts: list[np.ndarray] = []
     wid: list[np.ndarray] = []
@@ -123,16 +126,44 @@ def _chain(pieces: list[Piece], side: float, step_m: float) -> tuple[np.ndarray,
         raise NetworkError("route lanes have zero length")
     allp, allw = np.concatenate(pts), np.concatenate(wid)
     keep = np.concatenate([[True], np.hypot(*np.diff(allp, axis=0).T) > _JOIN_TOL_M])
-    allp, allw = allp[keep], allw[keep]
-    if side != 0.0:
-        allp = geo.offset_polyline(allp, side * allw / 2.0)
-    seg = np.hypot(*np.diff(allp, axis=0).T)
+    allp, allw = _drop_reversals(allp[keep], allw[keep])
+    return allp, allw[:-1]
+
+
+def _edge_starts(ref: np.ndarray, s: np.ndarray, nrm: np.ndarray, edges: list[Any]) -> np.ndarray:
+    """s [m] of the first point of each route edge's lane 0 (where on the course it starts)."""
+    firsts = np.array([_shape(e.getLanes()[0])[0] for e in edges])
+    ps, _, _ = geo.project_points(ref, s, firsts, normals=nrm)
+    return np.maximum.accumulate(np.clip(ps, 0.0, s[-1]))
+
+
+def _drop_reversals(pts: np.ndarray, wid: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Remove the short back-steps SUMO leaves where a lane overlaps the next piece (a lane
+    end past the junction lane's start on the inside of a curve): vertices where the line
+    turns back by more than 100 deg next to a segment shorter than _SPUR_M."""
+    cos_lim = math.cos(math.radians(100.0))
+    while len(pts) > 2:
+        seg = np.diff(pts, axis=0)
+        length = np.hypot(seg[:, 0], seg[:, 1])
+        u = seg / length[:, None]
+        dots = np.einsum("ij,ij->i", u[:-1], u[1:])
+        short = np.minimum(length[:-1], length[1:]) < _SPUR_M
+        bad = np.flatnonzero((dots < cos_lim) & short)
+        if bad.size == 0:
+            break
+        i = int(bad[0]) + 1  # the vertex where it turns back
+        pts, wid = np.delete(pts, i, axis=0), np.delete(wid, i)
+    return pts, wid
+
+
+def _dense(poly: np.ndarray, step_m: float) -> np.ndarray:
+    """poly with points inserted so that none are more than step_m apart (vertices kept)."""
+    seg = np.hypot(*np.diff(poly, axis=0).T)
     reps = np.maximum(1, np.ceil(seg / step_m - 1e-9)).astype(np.int64)
     frac = np.concatenate([np.arange(r) / r for r in reps] + [np.zeros(1)])
     base = np.concatenate([np.full(r, i) for i, r in enumerate(reps)] + [[len(seg)]])
-    nxt = np.minimum(base + 1, len(allp) - 1)
-    dense = allp[base] + frac[:, None] * (allp[nxt] - allp[base])
-    return dense, allw[base]
+    nxt = np.minimum(base + 1, len(poly) - 1)
+    return poly[base] + frac[:, None] * (poly[nxt] - poly[base])
 
 
 def _on_grid(
@@ -184,6 +215,9 @@ class Track:
     right_border_d_m: np.ndarray  # (P,) signed d of the right border
     left_border_d_m: np.ndarray  # (P,) signed d of the left border
     lane_yaw_unwrapped: np.ndarray  # (n_lanes, P) tangent yaw of each lane centre, unwrapped
+    lane_vertices: tuple[np.ndarray, ...] = ()  # per lane: SUMO's own lane-shape vertices [m]
+    #: (E,) s [m] where each route edge's lane 0 starts
+    edge_start_s_m: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     @classmethod
     def from_net(
@@ -217,9 +251,15 @@ class Track:
         edges = _route_edges(net, path, route)
         n_lanes = min(e.getLaneNumber() for e in edges)
 
-        lane0 = _lane_pieces(net, edges, lambda e: 0)
-        ref_raw, _ = _chain(lane0, 1.0 if n_lanes >= 2 else 0.0, resolution_m)
-        ref = geo.resample(ref_raw, resolution_m)
+        chains = [_chain(_lane_pieces(net, edges, lambda e, k=k: k)) for k in range(n_lanes)]
+        top_pieces = _lane_pieces(net, edges, lambda e: e.getLaneNumber() - 1)
+        top = chains[-1] if all(e.getLaneNumber() == n_lanes for e in edges) else _chain(top_pieces)
+        line0, w0 = chains[0]
+        raw_ref = lines.offset_mitered(line0, w0 / 2.0) if n_lanes >= 2 else line0
+        # the (s, d) frame: the divider, rounded where it turns tighter than the road is wide
+        # (there a frame normal would swing through the inner border)
+        half_road = max(float(np.max(w0)), float(np.max(top[1])) * max(1, n_lanes - 1))
+        ref = lines.smooth_frame(raw_ref, resolution_m, half_road + FRAME_MARGIN_M)
         s = geo.arc_length(ref)
         length = float(s[-1])
         finish = length - finish_from_end_m
@@ -230,28 +270,26 @@ class Track:
             )
         nrm = geo.normals(ref)
         yaw = geo.headings(ref)
+        step = length / (len(s) - 1)
+        dense_step = min(resolution_m, 0.25)
 
         offsets, widths, centres, curv, lane_yaw = [], [], [], [], []
-        # curvature of the reference: +-1 m Menger stencil, then a +-0.5 m moving average that
-        # evens out the net's arc chords (<= 1 m, 4 deg); each lane centre is a parallel
-        # curve of the reference: kappa_lane = kappa_ref / (1 - kappa_ref * d_lane)
-        step = length / (len(s) - 1)
-        window = 2 * max(1, round(0.5 / step)) + 1
-        ref_curv = _moving_average(geo.curvature(ref, max(1, round(1.0 / step))), window)
-        for k in range(n_lanes):
-            dense, wid = _chain(_lane_pieces(net, edges, lambda e, k=k: k), 0.0, resolution_m)
-            d_k, w_k = _on_grid(ref, s, nrm, dense, wid)
+        for line, wid in chains:
+            pts = _dense(line, dense_step)
+            seg_w = np.interp(
+                geo.arc_length(pts), geo.arc_length(line)[:-1], wid
+            )  # width at each dense point (from its segment)
+            d_k, w_k = _on_grid(ref, s, nrm, pts, seg_w)
             c_k = geo.point_at(ref, s, s, d_k, normals=nrm)
             offsets.append(d_k)
             widths.append(w_k)
             centres.append(c_k)
-            curv.append(ref_curv / (1.0 - ref_curv * d_k))
+            curv.append(lines.line_curvature(c_k, step))
             lane_yaw.append(np.unwrap(geo.headings(c_k)))
-        right, _ = _chain(lane0, -1.0, resolution_m)
-        top = _lane_pieces(net, edges, lambda e: e.getLaneNumber() - 1)
-        left, _ = _chain(top, 1.0, resolution_m)
-        (d_right,) = _on_grid(ref, s, nrm, right)
-        (d_left,) = _on_grid(ref, s, nrm, left)
+        right = lines.offset_mitered(line0, -w0 / 2.0)
+        left = lines.offset_mitered(top[0], top[1] / 2.0)
+        (d_right,) = _on_grid(ref, s, nrm, _dense(right, dense_step))
+        (d_left,) = _on_grid(ref, s, nrm, _dense(left, dense_step))
         right_b = geo.point_at(ref, s, s, d_right, normals=nrm)
         left_b = geo.point_at(ref, s, s, d_left, normals=nrm)
         caps = np.array([[*right_b[0], *left_b[0]], [*right_b[-1], *left_b[-1]]])
@@ -283,6 +321,8 @@ class Track:
             right_border_d_m=_frozen(d_right),
             left_border_d_m=_frozen(d_left),
             lane_yaw_unwrapped=_frozen(np.stack(lane_yaw)),
+            lane_vertices=tuple(_frozen(line) for line, _ in chains),
+            edge_start_s_m=_frozen(_edge_starts(ref, s, nrm, edges)),
         )
 
     # ------------------------------------------------------------------ queries
@@ -413,16 +453,6 @@ def load_track(net_file: str | os.PathLike[str], route: Sequence[str], **kw: Any
     if isinstance(route, str):
         raise ValueError("route must be a sequence of edge ids, not one string")
     return _load_cached(str(path), path.stat().st_mtime_ns, tuple(route), tuple(sorted(kw.items())))
-
-
-def _moving_average(values: np.ndarray, window: int) -> np.ndarray:
-    """Centred moving average over an odd `window` of points (ends use the edge value)."""
-    if window <= 1 or len(values) < window:
-        return values
-    half = window // 2
-    padded = np.concatenate([np.full(half, values[0]), values, np.full(half, values[-1])])
-    kernel = np.full(window, 1.0 / window)
-    return np.convolve(padded, kernel, mode="valid")
 
 
 @numba.njit(cache=True)

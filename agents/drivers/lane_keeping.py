@@ -28,8 +28,19 @@ import numpy as np
 
 from cosim import dynamics
 from cosim.drivers import DriverContext, DriverView
+from cosim.lane_plan import G_MPS2, ideal_lap_time_s, lane_plan, speed_profile
+from cosim.tyre import understeer_gradient_rad_s2_per_m
 
-G_MPS2 = 9.81
+__all__ = [
+    "G_MPS2",
+    "LaneKeepingDriver",
+    "LaneKeepingParams",
+    "ideal_lap_s",
+    "ideal_lap_time_s",
+    "make_lane_keeping",
+    "planned_speed",
+    "speed_profile",
+]
 
 
 @dataclass(frozen=True)
@@ -73,17 +84,6 @@ class LaneKeepingParams:
         return cls(**values)
 
 
-def speed_profile(
-    curvature: np.ndarray, ds_m: float, v_max_mps: float, a_lat_mps2: float, a_brake_mps2: float
-) -> np.ndarray:
-    """Highest speed [m/s] at each s: the curve limit, then reachable by braking ahead."""
-    with np.errstate(divide="ignore"):
-        v = np.minimum(v_max_mps, np.sqrt(a_lat_mps2 / np.maximum(np.abs(curvature), 1e-9)))
-    for i in range(len(v) - 2, -1, -1):
-        v[i] = min(v[i], math.sqrt(v[i + 1] ** 2 + 2.0 * a_brake_mps2 * ds_m))
-    return v
-
-
 class LaneKeepingDriver:
     """Pure pursuit + speed plan on the assigned lane, swerving around boxes."""
 
@@ -92,22 +92,19 @@ class LaneKeepingDriver:
         self.ctx: DriverContext | None = None
 
     def reset(self, ctx: DriverContext) -> None:
-        """Precompute the speed plan of the assigned lane."""
+        """Precompute the drivable lines and speed plans of the assigned and the other lane."""
         self.ctx = ctx
         self._boxes: list[float] = []
         self._held: set[float] = set()
-        t, p = ctx.track, self.p
-        mu = ctx.params.tyre.mu_peak
+        t = ctx.track
         self._ds = float(t.s[1] - t.s[0])
-        self._plan = p.speed_factor * speed_profile(
-            t.lane_curvature[ctx.lane],
-            self._ds,
-            ctx.params.top_speed_mps,
-            p.lateral_accel_fraction * mu * G_MPS2,
-            p.brake_accel_fraction * mu * G_MPS2,
-        )
         self._other = 1 - ctx.lane if t.n_lanes >= 2 else ctx.lane
+        self._plan = planned_speed(t, ctx.lane, ctx.params, self.p)
+        self._other_plan = planned_speed(t, self._other, ctx.params, self.p)
+        self._own_d = lane_plan(t, ctx.lane, ctx.params.width_m).d_m
+        self._other_d = lane_plan(t, self._other, ctx.params.width_m).d_m
         self._wheelbase = ctx.params.wheelbase_m
+        self._understeer = max(0.0, understeer_gradient_rad_s2_per_m(ctx.params))
         self._max_steer = ctx.params.max_steer_rad
 
     def _index(self, s_m: float) -> int:
@@ -126,10 +123,9 @@ class LaneKeepingDriver:
 
     def target_offset(self, s_m: float, view: DriverView) -> float:
         """Lateral target d [m] at arc length `s_m`: own lane, or the other around boxes."""
-        t = self.ctx.track
         i = self._index(s_m)
-        own = float(t.lane_offsets_m[self.ctx.lane, i])
-        other = float(t.lane_offsets_m[self._other, i])
+        own = float(self._own_d[i])
+        other = float(self._other_d[i])
         shift = 0.0
         for s_box in self._boxes:
             if s_box in self._held:
@@ -165,9 +161,7 @@ class LaneKeepingDriver:
         v = math.hypot(st[dynamics.VX], st[dynamics.VY])
         p, t = self.p, self.ctx.track
         self._boxes = [
-            b
-            for b in self._own_boxes(view)
-            if -p.swerve_after_m - 7.0 < b - view.s_m < p.preview_m
+            b for b in self._own_boxes(view) if -p.swerve_after_m - 7.0 < b - view.s_m < p.preview_m
         ]
         # hold back from a lane change while the other lane is occupied beside us
         self._held = set()
@@ -185,11 +179,14 @@ class LaneKeepingDriver:
         lx, ly = c * dx + s * dy, -s * dx + c * dy
         alpha = math.atan2(ly, lx)
         delta = math.atan2(2.0 * self._wheelbase * math.sin(alpha), max(math.hypot(lx, ly), 1e-3))
+        # the tyres slip: a steady turn needs delta = kappa (L + K v^2), pure pursuit gives L kappa
+        delta *= 1.0 + self._understeer * v * v / self._wheelbase
         steer = float(np.clip(delta / self._max_steer, -1.0, 1.0))
         i0, i1 = self._index(view.s_m), self._index(view.s_m + max(v * 0.5, 2.0))
         v_target = float(self._plan[i0 : i1 + 1].min())
         if abs(d_t - self.target_offset(view.s_m, view)) > 0.05 or self._swerving(view):
-            v_target = min(v_target, p.swerve_speed_mps)
+            # a lane change: no faster than the swerve cap, nor than either lane allows
+            v_target = min(v_target, p.swerve_speed_mps, float(self._other_plan[i0 : i1 + 1].min()))
         for b in self._held:  # stop short of a box we may not pass yet
             room = max(0.0, b - view.s_m - 5.0)
             a_b = p.brake_accel_fraction * self.ctx.params.tyre.mu_peak * G_MPS2
@@ -199,8 +196,38 @@ class LaneKeepingDriver:
         return steer, throttle
 
     def _swerving(self, view: DriverView) -> bool:
-        own = float(self.ctx.track.lane_offsets_m[self.ctx.lane, self._index(view.s_m)])
+        own = float(self._own_d[self._index(view.s_m)])
         return abs(self.target_offset(view.s_m, view) - own) > 0.05
+
+
+def planned_speed(track: Any, lane: int, params: Any, p: LaneKeepingParams) -> np.ndarray:
+    """The speed plan [m/s] on `lane`'s drivable line: the friction limit of its curvature
+    at `lateral_accel_fraction`, braking ahead at `brake_accel_fraction`, capped at the top
+    speed, times `speed_factor`."""
+    plan = lane_plan(track, lane, params.width_m)
+    mu_g = params.tyre.mu_peak * G_MPS2
+    return p.speed_factor * speed_profile(
+        plan.curvature,
+        plan.ds_m,
+        params.top_speed_mps,
+        p.lateral_accel_fraction * mu_g,
+        p.brake_accel_fraction * mu_g,
+    )
+
+
+def ideal_lap_s(track: Any, lane: int, params: Any, p: LaneKeepingParams | None = None) -> float:
+    """The planner's friction-limited ideal lap [s] on `lane`: its speed plan from a standing
+    start (accelerating at most at the drive force / mass, and the friction limit)."""
+    p = p or LaneKeepingParams()
+    a_acc = min(params.max_drive_force_n / params.mass_kg, params.tyre.mu_peak * G_MPS2)
+    return ideal_lap_time_s(
+        planned_speed(track, lane, params, p),
+        lane_plan(track, lane, params.width_m).ds_m,
+        track.s,
+        track.start_s_m,
+        track.finish_s_m,
+        a_acc,
+    )
 
 
 def _blend(before_m: float, ramp_in_m: float, ramp_out_m: float) -> float:

@@ -266,7 +266,10 @@ def test_kinked_junction_with_and_without_internal_links(
     for border, d in ((t.right_border, t.right_border_d_m), (t.left_border, t.left_border_d_m)):
         assert _max_gap_ok(t, border, d, 0.005)
         assert np.hypot(*np.diff(border, axis=0).T).max() < 2.5
-    assert np.allclose(t.left_border_d_m, 6.4, atol=0.1)
+    # the outer border is mitered at the kink (as SUMO builds lanes): it sticks out there by
+    # up to 1 / cos(kink / 2) of the offset, never in
+    assert np.all(t.left_border_d_m > 6.4 - 0.1)
+    assert np.all(t.left_border_d_m < 6.4 / np.cos(0.35 / 2) + 0.1)
     rng = np.random.default_rng(2)
     s, d = rng.uniform(0, t.length_m, 300), rng.uniform(-2.5, 6.0, 300)
     ps, pd, _ = t.project(np.column_stack(t.point_at(s, d)))
