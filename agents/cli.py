@@ -189,21 +189,9 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
 
 
 def _cmd_check(args: argparse.Namespace) -> int:
-    from agents.commands.run import check_scenario
-    from cosim.scenario.loader import load_scenario
+    from agents.commands.check import check_command
 
-    cfg = load_scenario(args.scenario)
-    t = cfg.track
-    track = check_scenario(cfg).track
-    print(f"{cfg.name}: {cfg.description}")
-    print(
-        f"  track: {t.net.name}, {track.length_m:.1f} m, {track.n_lanes} lanes, "
-        f"start {track.start_s_m:.1f} m, finish {track.finish_s_m:.1f} m"
-    )
-    for v in cfg.vehicles:
-        print(f"  vehicle {v.name}: {v.kind}, {v.lane} lane, driver {v.driver}")
-    print(f"  v2v: {cfg.v2v.topology}; laps {cfg.laps}; seed {cfg.seed}")
-    return EXIT_OK
+    return check_command(args)
 
 
 def _cmd_models(args: argparse.Namespace) -> int:

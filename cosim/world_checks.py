@@ -16,6 +16,7 @@ from cosim.errors import ConfigError
 from cosim.layout import draw_layout
 from cosim.scenario.schema import ScenarioConfig
 from cosim.track import Track
+from cosim.track_report import drivability_problem
 
 
 def check_track_fit(c: ScenarioConfig, t: Track, params: VehicleParams, file: str) -> None:
@@ -61,6 +62,9 @@ def check_track_fit(c: ScenarioConfig, t: Track, params: VehicleParams, file: st
             )
     if t.n_lanes < 2:
         raise ConfigError(file, "[track].route", "the AV task needs a road of at least two lanes")
+    problem = drivability_problem(t, params)
+    if problem is not None:
+        raise ConfigError(file, "[track]", f"{t.net_file.name} cannot be driven: {problem}")
 
 
 def check_driver_options(cfg: ScenarioConfig, agents: Sequence[str], file: str) -> None:

@@ -136,6 +136,11 @@ class HumanDriver(LaneKeepingDriver):
         hi = float(t.left_border_d_m[i]) - self._half_car - BORDER_MARGIN_M
         return float(min(max(d, lo), hi)) if lo < hi else 0.5 * (lo + hi)
 
+    def _changing_lanes(self, view: DriverView, s_t: float, d_t: float) -> bool:
+        """A change of the lateral target within the lookahead (the human's own offsets too),
+        or a swerve around a box."""
+        return abs(d_t - self.target_offset(view.s_m, view)) > 0.05 or self._swerving(view)
+
     def _swerving(self, view: DriverView) -> bool:
         """True only while swerving around a box (not for the human's own offsets)."""
         own = float(self.ctx.track.lane_offsets_m[self.ctx.lane, self._index(view.s_m)])

@@ -54,7 +54,7 @@ class LaneKeepingParams:
     speed_gain: float = 0.6  # throttle per m/s of speed error [s/m]
     preview_m: float = 45.0  # how far ahead boxes are looked for [m]
     swerve_before_m: float = 22.0  # start of the lane change before a box [m]
-    swerve_after_m: float = 9.0  # return to the lane after a box [m]
+    swerve_after_m: float = 20.0  # return to the lane after a box [m]
     swerve_speed_mps: float = 7.0  # speed cap while changing lanes [m/s]
     speed_factor: float = 1.0  # scales the whole speed plan (human presets) [-]
     follow_gap_m: float = 8.0  # centre-to-centre gap kept to a vehicle ahead in the lane [m]
@@ -103,6 +103,8 @@ class LaneKeepingDriver:
         self._other_plan = planned_speed(t, self._other, ctx.params, self.p)
         self._own_d = lane_plan(t, ctx.lane, ctx.params.width_m).d_m
         self._other_d = lane_plan(t, self._other, ctx.params.width_m).d_m
+        self._own_kappa = lane_plan(t, ctx.lane, ctx.params.width_m).curvature
+        self._other_kappa = lane_plan(t, self._other, ctx.params.width_m).curvature
         self._wheelbase = ctx.params.wheelbase_m
         self._understeer = max(0.0, understeer_gradient_rad_s2_per_m(ctx.params))
         self._max_steer = ctx.params.max_steer_rad
@@ -126,12 +128,23 @@ class LaneKeepingDriver:
         i = self._index(s_m)
         own = float(self._own_d[i])
         other = float(self._other_d[i])
+        return own + self._shift(s_m) * (other - own)
+
+    def _shift(self, s_m: float) -> float:
+        """Share [0, 1] of the way into the other lane at `s_m` (the boxes' lane changes)."""
         shift = 0.0
         for s_box in self._boxes:
             if s_box in self._held:
                 continue
             shift = max(shift, _blend(s_box - s_m, self.p.swerve_before_m, self.p.swerve_after_m))
-        return own + shift * (other - own)
+        return shift
+
+    def _changing_lanes(self, view: DriverView, s_t: float, d_t: float) -> bool:
+        """True while a lane change around a box is under way or ahead within the lookahead,
+        or the car is not yet back on its line after one."""
+        i = self._index(view.s_m)
+        settling = bool(self._boxes) and abs(view.d_m - float(self._own_d[i])) > 0.3
+        return self._shift(s_t) > 0.01 or self._shift(view.s_m) > 0.01 or settling
 
     def _other_lane_busy(self, view: DriverView) -> bool:
         """True if another vehicle is beside us in the other lane (a swerve would hit it)."""
@@ -184,9 +197,10 @@ class LaneKeepingDriver:
         steer = float(np.clip(delta / self._max_steer, -1.0, 1.0))
         i0, i1 = self._index(view.s_m), self._index(view.s_m + max(v * 0.5, 2.0))
         v_target = float(self._plan[i0 : i1 + 1].min())
-        if abs(d_t - self.target_offset(view.s_m, view)) > 0.05 or self._swerving(view):
-            # a lane change: no faster than the swerve cap, nor than either lane allows
-            v_target = min(v_target, p.swerve_speed_mps, float(self._other_plan[i0 : i1 + 1].min()))
+        if self._changing_lanes(view, s_t, d_t):
+            # a lane change: no faster than the swerve cap, nor than either lane allows, nor
+            # than the friction holds on the lane change's own curve on top of the lines' curves
+            v_target = min(v_target, p.swerve_speed_mps, self._swerve_cap(i0, i1))
         for b in self._held:  # stop short of a box we may not pass yet
             room = max(0.0, b - view.s_m - 5.0)
             a_b = p.brake_accel_fraction * self.ctx.params.tyre.mu_peak * G_MPS2
@@ -194,6 +208,24 @@ class LaneKeepingDriver:
         v_target = min(v_target, self._lead_speed_cap(view, v))
         throttle = float(np.clip(p.speed_gain * (v_target - v), -1.0, 1.0))
         return steer, throttle
+
+    def _swerve_cap(self, i0: int, i1: int) -> float:
+        """Speed [m/s] the tyres hold while changing lanes between grid points i0..i1: the
+        cosine lane change of width |other - own| over the shorter ramp bends the path by
+        |other - own| / 2 (pi / ramp)^2 on top of the tighter lane line."""
+        p = self.p
+        width = float(np.max(np.abs(self._other_d[i0 : i1 + 1] - self._own_d[i0 : i1 + 1])))
+        ramp = max(min(p.swerve_before_m, p.swerve_after_m), 1.0)
+        bend = 0.5 * width * (math.pi / ramp) ** 2
+        lines = max(
+            float(np.max(np.abs(self._own_kappa[i0 : i1 + 1]))),
+            float(np.max(np.abs(self._other_kappa[i0 : i1 + 1]))),
+        )
+        a_lat = p.lateral_accel_fraction * self.ctx.params.tyre.mu_peak * G_MPS2
+        return min(
+            math.sqrt(a_lat / max(lines + bend, 1e-9)),
+            float(self._other_plan[i0 : i1 + 1].min()),
+        )
 
     def _swerving(self, view: DriverView) -> bool:
         own = float(self._own_d[self._index(view.s_m)])
