@@ -16,6 +16,9 @@ from cosim.sensors import rectangle_corners
 from cosim.track import Track
 
 PAPER_COLOURS = {"blue": "#1f5fd6", "red": "#d62728"}
+JUMP_SLACK_M = 3.0  # a step longer than twice the speed times dt plus this is a respawn [m]
+OVERVIEW_PAD_M = 10.0  # margin around the track in the overview [m]
+FIG_HEIGHT_IN = 6.5
 PALETTE = ["#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2", "#17becf"]
 
 
@@ -45,6 +48,29 @@ def draw_track(ax, track: Track) -> None:
         ax.plot([x0, x1], [y0, y1], color=colour, lw=2.5)
 
 
+def path_with_breaks(traj: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """x, y of a trajectory (T, >= 3: time, x, y, ...) with NaN where the vehicle jumped (a
+    respawn after a crash), so that a plot breaks the line there instead of drawing one
+    straight back to the start."""
+    if len(traj) < 2:
+        return traj[:, 1].copy(), traj[:, 2].copy()
+    step = np.hypot(np.diff(traj[:, 1]), np.diff(traj[:, 2]))
+    dt = np.maximum(np.diff(traj[:, 0]), 1e-6)
+    speed = traj[:, 4] if traj.shape[1] > 4 else np.zeros(len(traj))
+    reach = 2.0 * np.maximum(speed[:-1], speed[1:]) * dt + JUMP_SLACK_M
+    cut = np.flatnonzero(step > reach) + 1
+    x = np.insert(traj[:, 1].astype(float), cut, np.nan)
+    y = np.insert(traj[:, 2].astype(float), cut, np.nan)
+    return x, y
+
+
+def overview_width_in(track: Track, height_in: float) -> float:
+    """Width [in] of the overview panel that shows the whole track at equal aspect."""
+    pts = np.concatenate([track.right_border, track.left_border])
+    dx, dy = np.ptp(pts, axis=0) + 2.0 * OVERVIEW_PAD_M
+    return float(np.clip(height_in * dx / max(dy, 1e-6), 3.0, 16.0))
+
+
 def draw_boxes(ax, boxes: np.ndarray, alpha: float = 1.0) -> None:
     """Static obstacles as grey rectangles."""
     if len(boxes) == 0:
@@ -66,7 +92,13 @@ def plot_trajectories(
         raise ValueError("no races to plot")
     names = [rec.vehicle for rec in results[0].records]
     colours = colours or vehicle_colours(names)
-    fig, (ax, zoom) = plt.subplots(1, 2, figsize=(15, 6.5), gridspec_kw={"width_ratios": [1.6, 1]})
+    w_over, w_zoom = overview_width_in(track, FIG_HEIGHT_IN - 1.0), 6.0
+    fig, (ax, zoom) = plt.subplots(
+        1,
+        2,
+        figsize=(w_over + w_zoom + 1.5, FIG_HEIGHT_IN),
+        gridspec_kw={"width_ratios": [w_over, w_zoom]},
+    )
     alpha = max(0.15, 1.0 / max(1, len(results)) ** 0.5)
     for axis in (ax, zoom):
         draw_track(axis, track)
@@ -74,12 +106,12 @@ def plot_trajectories(
         draw_boxes(ax, r.obstacles, alpha=min(1.0, alpha + 0.2))
         for name, tr in r.trajectories.items():
             if len(tr):
-                ax.plot(tr[:, 1], tr[:, 2], color=colours[name], lw=0.9, alpha=alpha)
+                ax.plot(*path_with_breaks(tr), color=colours[name], lw=0.9, alpha=alpha)
     first = results[0]
     draw_boxes(zoom, first.obstacles)
     for name, tr in first.trajectories.items():
         if len(tr):
-            zoom.plot(tr[:, 1], tr[:, 2], color=colours[name], lw=1.6, label=name)
+            zoom.plot(*path_with_breaks(tr), color=colours[name], lw=1.6, label=name)
     if len(first.obstacles):
         cx, cy = first.obstacles[:, 0].mean(), first.obstacles[:, 1].mean()
         span = max(40.0, float(np.ptp(first.obstacles[:, :2], axis=0).max()) + 30.0)
@@ -90,8 +122,12 @@ def plot_trajectories(
     zoom.set_ylim(cy - span / 4, cy + span / 4)
     zoom.set_title("race 1, obstacle section")
     zoom.legend(loc="upper left")
+    # equal aspect: the overview panel is sized to the track, and what is left over goes to
+    # the data limits (never to a strip of white beside the axes)
+    ax.margins(0.03)
+    ax.set_aspect("equal", adjustable="datalim")
+    zoom.set_aspect("equal")
     for axis in (ax, zoom):
-        axis.set_aspect("equal")
         axis.set_xlabel("x [m]")
         axis.set_ylabel("y [m]")
     ax.set_title(title or f"{len(results)} races")

@@ -24,6 +24,7 @@ import numpy as np
 from cosim import geometry as geo
 
 SHARP_TURN_DEG = 10.0  # a vertex turning more than this is a corner, however long its segments
+JOG_TOL_M = 0.15  # gentle vertices this close to their neighbours' chord are driven straight
 MITER_LIMIT = 4.0  # a join longer than this times the offset becomes a bevel (two points)
 
 
@@ -184,7 +185,7 @@ def _corner_radius(turn: np.ndarray, corridor_m: float) -> np.ndarray:
 def _merge_corners(q: np.ndarray, corridor_m: float, sharp_radius_m: float) -> np.ndarray:
     """Join a sharp vertex and a neighbour that turns the same way, too close to round apart,
     into one vertex where their outer segments meet (one corner that sampling or a junction
-    lane cut into several), unless that vertex lies more than corridor_m off the line."""
+    lane cut into several), unless that vertex lies more than corridor_m / 2 off the line."""
     while len(q) >= 4:
         u, length, turn = _turns(q)
         rate = np.abs(turn) / np.maximum(np.minimum(length[:-1], length[1:]), 1e-9)
@@ -202,14 +203,48 @@ def _merge_corners(q: np.ndarray, corridor_m: float, sharp_radius_m: float) -> n
             cross = u0[0] * u1[1] - u0[1] * u1[0]
             diff = q[j + 2] - q[j + 1]
             t = (diff[0] * u1[1] - diff[1] * u1[0]) / cross
-            if t <= 0 or t * abs(math.sin(turn[j])) > corridor_m:
+            corner = q[j + 1] + t * u0
+            if t <= 0 or _seg_distance(corner[None, :], q[j + 1], q[j + 2]) > corridor_m / 2.0:
                 continue
-            q = np.concatenate([q[: j + 1], [q[j + 1] + t * u0], q[j + 3 :]])
+            q = np.concatenate([q[: j + 1], [corner], q[j + 3 :]])
             merged = True
             break
         if not merged:
             break
     return q
+
+
+def _seg_distance(pts: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
+    """Largest distance [m] of pts (K, 2) from the segment a-b."""
+    ab = b - a
+    l2 = max(float(ab @ ab), 1e-12)
+    t = np.clip((pts - a) @ ab / l2, 0.0, 1.0)
+    return float(np.max(np.hypot(*(pts - a - t[:, None] * ab).T)))
+
+
+def _drop_jogs(q: np.ndarray, tol_m: float) -> np.ndarray:
+    """Remove gentle vertices (turning less than SHARP_TURN_DEG) next to a corner where the
+    line without them stays within tol_m of the original one: the small sideways jogs where
+    lanes of different widths meet at a corner, which would leave it no room to round."""
+    gentle = math.radians(SHARP_TURN_DEG)
+    orig = q
+    idx = list(range(len(q)))  # index into orig of each kept vertex
+
+    def fits(lo: int, hi: int) -> bool:  # orig points between kept vertices lo..hi on a chord
+        return _seg_distance(orig[idx[lo] + 1 : idx[hi]], orig[idx[lo]], orig[idx[hi]]) <= tol_m
+
+    i = 1
+    while i + 1 < len(idx):
+        _, _, turn = _turns(orig[idx[max(i - 2, 0) : i + 3]])
+        k = min(i, 2) - 1  # position of vertex i in `turn`
+        here = abs(turn[k])
+        near = [abs(turn[j]) for j in (k - 1, k + 1) if 0 <= j < len(turn)]
+        if here < gentle and any(n >= gentle for n in near) and fits(i - 1, i + 1):
+            del idx[i]
+            i = max(1, i - 1)
+        else:
+            i += 1
+    return orig[idx]
 
 
 def fillet_within(
@@ -223,14 +258,15 @@ def fillet_within(
 
     The line is simplified (within tol_m); a sharp vertex (turning more than SHARP_TURN_DEG,
     or tighter than sharp_radius_m over its shorter segment) absorbs neighbours of the same
-    corner first. Each vertex then becomes the widest circular arc that stays within
-    corridor_m of it and within half of each adjacent segment (on a line sampled from arcs
-    these are the arcs again).
+    corner first, and gentle jogs next to a corner go (within JOG_TOL_M). Each vertex then
+    becomes the widest circular arc that stays within corridor_m of it and within half of
+    each adjacent segment (on a line sampled from arcs these are the arcs again).
     """
     q = simplify(poly, tol_m)
     if len(q) < 3 or corridor_m <= 0:
         return q
     q = _merge_corners(q, corridor_m, sharp_radius_m)
+    q = _drop_jogs(q, min(JOG_TOL_M, corridor_m / 2.0))
     u, length, turn = _turns(q)
     radius_c = _corner_radius(turn, corridor_m)
     out = [q[:1]]

@@ -54,7 +54,8 @@ def lane_plan(track: Track, lane: int, car_width_m: float) -> LanePlan:
     )
     order = np.argsort(ps, kind="stable")
     d = np.interp(track.s, ps[order], pd[order])
-    d = np.clip(d, track.lane_offsets_m[lane] - corridor, track.lane_offsets_m[lane] + corridor)
+    reach = corridor + min(lines.JOG_TOL_M, corridor / 2.0)  # the fillets, and a jog cut
+    d = np.clip(d, track.lane_offsets_m[lane] - reach, track.lane_offsets_m[lane] + reach)
     pts = geo.point_at(track.reference, track.s, track.s, d, normals=track.reference_normals)
     curv = lines.line_curvature(pts, track.ds_m)
     ds = np.hypot(*np.diff(pts, axis=0).T)

@@ -25,8 +25,15 @@ def _fmt(pts: np.ndarray) -> str:
     return " ".join(f"{x:.4f},{y:.4f}" for x, y in pts)
 
 
-def write_course(folder: Path, edges: Sequence[Edge], name: str = "course") -> Path:
-    """Build a chain of two-lane edges (consecutive shapes share end points) into folder."""
+def write_course(
+    folder: Path,
+    edges: Sequence[Edge],
+    name: str = "course",
+    lane_widths_m: dict[str, float] | None = None,
+) -> Path:
+    """Build a chain of two-lane edges (consecutive shapes share end points) into folder;
+    lane_widths_m overrides the lane width of some edges (by id)."""
+    widths = lane_widths_m or {}
     folder.mkdir(parents=True, exist_ok=True)
     ends = [edges[0][1][0]] + [shape[-1] for _, shape in edges]
     nodes = "".join(
@@ -35,7 +42,8 @@ def write_course(folder: Path, edges: Sequence[Edge], name: str = "course") -> P
     )
     edg = "".join(
         f'<edge id="{eid}" from="n{i}" to="n{i + 1}" type="t" spreadType="center"'
-        f' shape="{_fmt(shape)}"/>\n'
+        + (f' width="{widths[eid]}"' if eid in widths else "")
+        + f' shape="{_fmt(shape)}"/>\n'
         for i, (eid, shape) in enumerate(edges)
     )
     (folder / f"{name}.nod.xml").write_text(f"<nodes>\n{nodes}</nodes>\n")
@@ -163,13 +171,24 @@ def chain_route(net_file: Path) -> list[str]:
     return [e.getID() for e in route]
 
 
-def scenario_text(net_file: Path, route: Sequence[str], length_m: float, body: str = "") -> str:
-    """A one-vehicle lane_keeping scenario on a course (boxes in the middle part)."""
+def scenario_text(
+    net_file: Path,
+    route: Sequence[str],
+    length_m: float,
+    lane: str = "right",
+    boxes: bool = True,
+) -> str:
+    """A one-vehicle lane_keeping scenario on a course (boxes in its middle part, or none)."""
     lo, hi = 0.35 * length_m, 0.9 * length_m - 20.0
+    obstacles = (
+        f'[obstacles]\ns_range_m = [{lo:.0f}.0, {hi:.0f}.0]\nlayout_set = "any"\n'
+        if boxes
+        else '[obstacles]\nmode = "none"\n'
+    )
+    base = (build.HERE.parent / "scenarios" / "base_urban_track.toml").resolve()
     return (
-        f'extends = "{(build.HERE.parent / "scenarios" / "base_urban_track.toml").resolve()}"\n'
-        f'name = "course"\nlaps = 1\n'
-        f"[track]\nnet = \"{net_file.resolve()}\"\nroute = {list(route)!r}\n"
-        f"[obstacles]\ns_range_m = [{lo:.0f}.0, {hi:.0f}.0]\nlayout_set = \"any\"\n"
-        '[[vehicles]]\nname = "blue"\nlane = "right"\ndriver = "lane_keeping"\n' + body
+        f'extends = "{base}"\nname = "course"\nlaps = 1\n'
+        f'[track]\nnet = "{net_file.resolve()}"\nroute = {list(route)!r}\n'
+        f"{obstacles}"
+        f'[[vehicles]]\nname = "blue"\nlane = "{lane}"\ndriver = "lane_keeping"\n'
     )
