@@ -178,7 +178,10 @@ def scenario_text(
     lane: str = "right",
     boxes: bool = True,
 ) -> str:
-    """A one-vehicle lane_keeping scenario on a course (boxes in its middle part, or none)."""
+    """A one-vehicle lane_keeping scenario on a course (boxes in its middle part, or none).
+
+    The start stays on the start line (lateral and yaw jitter as in the base), so that lap
+    times compare with the planner's ideal from the start line."""
     lo, hi = 0.35 * length_m, 0.9 * length_m - 20.0
     obstacles = (
         f'[obstacles]\ns_range_m = [{lo:.0f}.0, {hi:.0f}.0]\nlayout_set = "any"\n'
@@ -189,6 +192,6 @@ def scenario_text(
     return (
         f'extends = "{base}"\nname = "course"\nlaps = 1\n'
         f'[track]\nnet = "{net_file.resolve()}"\nroute = {list(route)!r}\n'
-        f"{obstacles}"
+        f"{obstacles}[start]\ns_jitter_m = 0.0\n"
         f'[[vehicles]]\nname = "blue"\nlane = "{lane}"\ndriver = "lane_keeping"\n'
     )

@@ -1,20 +1,27 @@
 """Scripted lane-keeping driver: pure pursuit on the assigned lane + a curvature speed plan.
 
-It is the baseline the RL agents are compared with and the base of the human-driver
-models. It reads privileged state (the track, its own pose, the obstacles) the way a
-human reads the road, and drives the same car through the same (steer, throttle)
-interface as the AVs.
+It is the baseline the RL agents are compared with, the expert the imitation warm-up
+copies, and the base of the human-driver models. It reads privileged state (the track, its
+own pose, the obstacles) the way a human reads the road, and drives the same car through
+the same (steer, throttle) interface as the AVs.
 
-- **Path**: the assigned lane's centre line; a box in that lane within the preview
-  distance shifts the target into the other lane from `swerve_before_m` before the box
-  to `swerve_after_m` after it, with a smooth (cosine) transition.
+- **Path**: the assigned lane's drivable line (`cosim.lane_plan`: the lane centre, its sharp
+  vertices rounded within the lane, as on OSM-like polylines); a box in that lane within the
+  preview distance shifts the target onto the other lane's line from `swerve_before_m`
+  before the box to `swerve_after_m` after it, with a smooth (cosine) transition.
 - **Steering**: pure pursuit towards the path point `lookahead_s * speed +
-  lookahead_min_m` ahead (arc length), delta = atan(2 L sin(alpha) / l_d).
-- **Speed**: v(s) = sqrt(a_lat / |kappa(s)|) capped at the top speed, with
-  `lateral_accel_fraction` of the friction limit; a backward pass limits it to what
-  braking at `brake_accel_fraction` of the friction limit can reach; lane changes are
-  driven at most at `swerve_speed_mps`.
+  lookahead_min_m` ahead (arc length), delta = atan(2 L sin(alpha) / l_d), scaled by
+  1 + K v^2 / L for the tyres' understeer (K from `cosim.tyre`).
+- **Speed**: v(s) = sqrt(a_lat / |kappa(s)|) on the line's curvature (either direction,
+  either lane) capped at the top speed, with `lateral_accel_fraction` of the friction
+  limit; a backward pass limits it to what braking at `brake_accel_fraction` of the friction
+  limit can reach. A lane change is driven no faster than `swerve_speed_mps`, than either
+  lane's plan, nor than the friction holds on the change's own bend added to the lines'
+  (so lane changes in curves slow down), until the car is back on its line.
 - **Throttle**: proportional on the speed error, negative = brake.
+
+`ideal_lap_s` is the plan's friction-limited ideal lap (standing start, accelerating at the
+drive limit): the yardstick its lap times are judged against.
 """
 
 from __future__ import annotations
