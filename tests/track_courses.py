@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
+from cosim.track import Track
 from sumo_net import build, design
 from sumo_net.design import Arc, Straight
 
@@ -171,27 +172,45 @@ def chain_route(net_file: Path) -> list[str]:
     return [e.getID() for e in route]
 
 
+def box_placements(track: Track, count: int = 3, gap_m: float = 40.0) -> list[tuple[str, float]]:
+    """Boxes (lane, s [m]) in the middle of route edges (never in a junction: SUMO's stops
+    need an edge), alternating lanes, in the course's middle part, at least gap_m apart."""
+    starts = [*track.edge_start_s_m, track.length_m]
+    mids = [0.5 * (a + b) for a, b in itertools.pairwise(starts) if b - a > 12.0]
+    lo, hi = 0.3 * track.length_m, 0.85 * track.length_m
+    out: list[tuple[str, float]] = []
+    for s in mids:
+        if lo <= s <= hi and (not out or s - out[-1][1] >= gap_m) and len(out) < count:
+            out.append(("right" if len(out) % 2 == 0 else "left", round(float(s), 1)))
+    return out
+
+
 def scenario_text(
     net_file: Path,
     route: Sequence[str],
     length_m: float,
     lane: str = "right",
-    boxes: bool = True,
+    boxes: bool | list[tuple[str, float]] = True,
 ) -> str:
-    """A one-vehicle lane_keeping scenario on a course (boxes in its middle part, or none).
+    """A one-vehicle lane_keeping scenario on a course: boxes drawn in its middle part
+    (True), at fixed places [(lane, s)], or none (False).
 
     The start stays on the start line (lateral and yaw jitter as in the base), so that lap
     times compare with the planner's ideal from the start line."""
     lo, hi = 0.35 * length_m, 0.9 * length_m - 20.0
-    obstacles = (
-        f'[obstacles]\ns_range_m = [{lo:.0f}.0, {hi:.0f}.0]\nlayout_set = "any"\n'
-        if boxes
-        else '[obstacles]\nmode = "none"\n'
-    )
+    if boxes is True:
+        obstacles = f'[obstacles]\ns_range_m = [{lo:.0f}.0, {hi:.0f}.0]\nlayout_set = "any"\n'
+    elif boxes:
+        obstacles = '[obstacles]\nmode = "fixed"\n' + "".join(
+            f'[[obstacles.placements]]\nlane = "{ln}"\ns_m = {s_m}\n' for ln, s_m in boxes
+        )
+    else:
+        obstacles = '[obstacles]\nmode = "none"\n'
     base = (build.HERE.parent / "scenarios" / "base_urban_track.toml").resolve()
     return (
         f'extends = "{base}"\nname = "course"\nlaps = 1\n'
         f'[track]\nnet = "{net_file.resolve()}"\nroute = {list(route)!r}\n'
-        f"{obstacles}[start]\ns_jitter_m = 0.0\n"
+        f"[start]\ns_jitter_m = 0.0\n"
         f'[[vehicles]]\nname = "blue"\nlane = "{lane}"\ndriver = "lane_keeping"\n'
+        f"{obstacles}"
     )

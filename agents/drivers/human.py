@@ -136,6 +136,10 @@ class HumanDriver(LaneKeepingDriver):
         hi = float(t.left_border_d_m[i]) - self._half_car - BORDER_MARGIN_M
         return float(min(max(d, lo), hi)) if lo < hi else 0.5 * (lo + hi)
 
+    def _company(self, view: DriverView) -> bool:
+        """A human keeps to swerve_speed_mps in every lane change, alone or not."""
+        return True
+
     def _changing_lanes(self, view: DriverView, s_t: float, d_t: float) -> bool:
         """A change of the lateral target within the lookahead (the human's own offsets too),
         or a swerve around a box."""

@@ -15,9 +15,10 @@ the same (steer, throttle) interface as the AVs.
 - **Speed**: v(s) = sqrt(a_lat / |kappa(s)|) on the line's curvature (either direction,
   either lane) capped at the top speed, with `lateral_accel_fraction` of the friction
   limit; a backward pass limits it to what braking at `brake_accel_fraction` of the friction
-  limit can reach. A lane change is driven no faster than `swerve_speed_mps`, than either
-  lane's plan, nor than the friction holds on the change's own bend added to the lines'
-  (so lane changes in curves slow down), until the car is back on its line.
+  limit can reach. A lane change is driven no faster than either lane's plan, nor than the
+  friction holds on the change's own bend added to the lines' (so lane changes in curves
+  slow down); with another vehicle within `company_m`, also no faster than
+  `swerve_speed_mps` until the car is back on its line.
 - **Throttle**: proportional on the speed error, negative = brake.
 
 `ideal_lap_s` is the plan's friction-limited ideal lap (standing start, accelerating at the
@@ -62,7 +63,8 @@ class LaneKeepingParams:
     preview_m: float = 45.0  # how far ahead boxes are looked for [m]
     swerve_before_m: float = 22.0  # start of the lane change before a box [m]
     swerve_after_m: float = 20.0  # return to the lane after a box [m]
-    swerve_speed_mps: float = 7.0  # speed cap while changing lanes [m/s]
+    swerve_speed_mps: float = 7.0  # speed cap while changing lanes near others [m/s]
+    company_m: float = 50.0  # another vehicle this close along the road: lane changes capped [m]
     speed_factor: float = 1.0  # scales the whole speed plan (human presets) [-]
     follow_gap_m: float = 8.0  # centre-to-centre gap kept to a vehicle ahead in the lane [m]
     follow_gain: float = 0.5  # speed added per m of gap beyond follow_gap_m [1/s]
@@ -150,8 +152,9 @@ class LaneKeepingDriver:
         """True while a lane change around a box is under way or ahead within the lookahead,
         or the car is not yet back on its line after one."""
         i = self._index(view.s_m)
-        settling = bool(self._boxes) and abs(view.d_m - float(self._own_d[i])) > 0.3
-        return self._shift(s_t) > 0.01 or self._shift(view.s_m) > 0.01 or settling
+        back = self._shift(view.s_m) <= 0.01
+        settling = bool(self._boxes) and back and abs(view.d_m - float(self._own_d[i])) > 0.3
+        return self._shift(s_t) > 0.01 or not back or settling
 
     def _other_lane_busy(self, view: DriverView) -> bool:
         """True if another vehicle is beside us in the other lane (a swerve would hit it)."""
@@ -204,10 +207,10 @@ class LaneKeepingDriver:
         steer = float(np.clip(delta / self._max_steer, -1.0, 1.0))
         i0, i1 = self._index(view.s_m), self._index(view.s_m + max(v * 0.5, 2.0))
         v_target = float(self._plan[i0 : i1 + 1].min())
-        if self._changing_lanes(view, s_t, d_t):
-            # a lane change: no faster than the swerve cap, nor than either lane allows, nor
-            # than the friction holds on the lane change's own curve on top of the lines' curves
-            v_target = min(v_target, p.swerve_speed_mps, self._swerve_cap(i0, i1))
+        if self._changing_lanes(view, s_t, d_t) and self._company(view):
+            v_target = min(v_target, p.swerve_speed_mps)
+        if self._boxes:
+            v_target = min(v_target, self._swerve_cap(view.s_m))
         for b in self._held:  # stop short of a box we may not pass yet
             room = max(0.0, b - view.s_m - 5.0)
             a_b = p.brake_accel_fraction * self.ctx.params.tyre.mu_peak * G_MPS2
@@ -216,23 +219,42 @@ class LaneKeepingDriver:
         throttle = float(np.clip(p.speed_gain * (v_target - v), -1.0, 1.0))
         return steer, throttle
 
-    def _swerve_cap(self, i0: int, i1: int) -> float:
-        """Speed [m/s] the tyres hold while changing lanes between grid points i0..i1: the
-        cosine lane change of width |other - own| over the shorter ramp bends the path by
-        |other - own| / 2 (pi / ramp)^2 on top of the tighter lane line."""
+    def _company(self, view: DriverView) -> bool:
+        """True if another vehicle is within `company_m` along the road (then lane changes
+        keep to `swerve_speed_mps`; alone, only the friction limit paces them)."""
+        return any(abs(float(s_o) - view.s_m) < self.p.company_m for s_o, _ in view.others_sd)
+
+    def _bend(self, s_m: float) -> float:
+        """Curvature [1/m] the box lane changes add at `s_m` (cosine ramps: |other - own|
+        times the second derivative of the share), 0 off the ramps."""
+        i = self._index(s_m)
+        width = abs(float(self._other_d[i] - self._own_d[i]))
+        out = 0.0
+        for s_box in self._boxes:
+            if s_box not in self._held:
+                out = max(out, width * _blend_bend(s_box - s_m, self.p.swerve_before_m,
+                                                   self.p.swerve_after_m))  # fmt: skip
+        return out
+
+    def _swerve_cap(self, s_m: float) -> float:
+        """Speed [m/s] that the tyres hold through the box lane changes ahead: on each point
+        within the braking reach, the tighter lane line's curvature plus the change's own
+        bend at lateral_accel_fraction of the friction limit, reachable by braking."""
         p = self.p
-        width = float(np.max(np.abs(self._other_d[i0 : i1 + 1] - self._own_d[i0 : i1 + 1])))
-        ramp = max(min(p.swerve_before_m, p.swerve_after_m), 1.0)
-        bend = 0.5 * width * (math.pi / ramp) ** 2
-        lines = max(
-            float(np.max(np.abs(self._own_kappa[i0 : i1 + 1]))),
-            float(np.max(np.abs(self._other_kappa[i0 : i1 + 1]))),
-        )
-        a_lat = p.lateral_accel_fraction * self.ctx.params.tyre.mu_peak * G_MPS2
-        return min(
-            math.sqrt(a_lat / max(lines + bend, 1e-9)),
-            float(self._other_plan[i0 : i1 + 1].min()),
-        )
+        mu_g = self.ctx.params.tyre.mu_peak * G_MPS2
+        a_lat, a_b = p.lateral_accel_fraction * mu_g, p.brake_accel_fraction * mu_g
+        reach = self.ctx.params.top_speed_mps**2 / (2.0 * a_b)
+        cap = math.inf
+        for ahead in np.arange(0.0, reach + 1.0, 1.0):
+            s_q = s_m + float(ahead)
+            if self._shift(s_q) <= 0.01:
+                continue
+            i = self._index(s_q)
+            kappa = max(abs(float(self._own_kappa[i])), abs(float(self._other_kappa[i])))
+            v_q = min(math.sqrt(a_lat / max(kappa + self._bend(s_q), 1e-9)),
+                      float(self._other_plan[i]))  # fmt: skip
+            cap = min(cap, math.sqrt(v_q * v_q + 2.0 * a_b * float(ahead)))
+        return cap
 
     def _swerving(self, view: DriverView) -> bool:
         own = float(self._own_d[self._index(view.s_m)])
@@ -267,6 +289,17 @@ def ideal_lap_s(track: Any, lane: int, params: Any, p: LaneKeepingParams | None 
         track.finish_s_m,
         a_acc,
     )
+
+
+def _blend_bend(before_m: float, ramp_in_m: float, ramp_out_m: float) -> float:
+    """|d^2 share / ds^2| [1/m^2] of `_blend` at distance `before_m` ahead of a box."""
+    if ramp_in_m + 6.0 >= before_m > 6.0:
+        x = (ramp_in_m + 6.0 - before_m) / ramp_in_m
+        return 0.5 * math.pi**2 / ramp_in_m**2 * abs(math.cos(math.pi * x))
+    if -6.0 > before_m >= -ramp_out_m - 6.0:
+        x = (before_m + ramp_out_m + 6.0) / ramp_out_m
+        return 0.5 * math.pi**2 / ramp_out_m**2 * abs(math.cos(math.pi * x))
+    return 0.0
 
 
 def _blend(before_m: float, ramp_in_m: float, ramp_out_m: float) -> float:

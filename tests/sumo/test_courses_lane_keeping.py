@@ -32,10 +32,14 @@ COURSES: dict[str, Callable[[Path], Path]] = {
 
 
 def _scenario(folder: Path, net: Path, lane: str, boxes: bool = True) -> Path:
+    """A lane_keeping scenario; boxes in the middle of edges, in curves and straights,
+    alternating lanes (placing boxes across junctions is the [obstacles] work of issue 13b:
+    SUMO's stops need an edge)."""
     route = tc.chain_route(net)
-    length = Track.from_net(net, route).length_m
+    track = Track.from_net(net, route)
     path = folder / f"course_{lane}.toml"
-    path.write_text(tc.scenario_text(net, route, length, lane=lane, boxes=boxes))
+    placed = tc.box_placements(track) if boxes else False
+    path.write_text(tc.scenario_text(net, route, track.length_m, lane=lane, boxes=placed))
     return path
 
 
