@@ -292,13 +292,13 @@ def ideal_lap_s(track: Any, lane: int, params: Any, p: LaneKeepingParams | None 
 
 
 def _blend_bend(before_m: float, ramp_in_m: float, ramp_out_m: float) -> float:
-    """|d^2 share / ds^2| [1/m^2] of `_blend` at distance `before_m` ahead of a box."""
+    """Peak |d^2 share / ds^2| [1/m^2] of the `_blend` ramp that `before_m` (distance ahead
+    of a box) lies on: pi^2 / (2 ramp^2) on a ramp, 0 beside the box and beyond (the peak,
+    not the local value: pure pursuit lags the path, the whole ramp is driven at its pace)."""
     if ramp_in_m + 6.0 >= before_m > 6.0:
-        x = (ramp_in_m + 6.0 - before_m) / ramp_in_m
-        return 0.5 * math.pi**2 / ramp_in_m**2 * abs(math.cos(math.pi * x))
+        return 0.5 * math.pi**2 / ramp_in_m**2
     if -6.0 > before_m >= -ramp_out_m - 6.0:
-        x = (before_m + ramp_out_m + 6.0) / ramp_out_m
-        return 0.5 * math.pi**2 / ramp_out_m**2 * abs(math.cos(math.pi * x))
+        return 0.5 * math.pi**2 / ramp_out_m**2
     return 0.0
 
 
