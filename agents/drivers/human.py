@@ -99,6 +99,7 @@ class HumanDriver(LaneKeepingDriver):
     def reset(self, ctx: DriverContext) -> None:
         """Speed plan (lane-keeping), delay queues and noise generators for an episode."""
         super().reset(ctx)
+        self._understeer = 0.0  # plain pure pursuit: the presets were calibrated on it
         hp, dt = self.hp, ctx.dt_s
         rng = np.random.default_rng(ctx.seed)
         self._steer_ou = OUNoise(hp.steer_noise, hp.steer_noise_tau_s, dt, rng)
@@ -135,6 +136,11 @@ class HumanDriver(LaneKeepingDriver):
         lo = float(t.right_border_d_m[i]) + self._half_car + BORDER_MARGIN_M
         hi = float(t.left_border_d_m[i]) - self._half_car - BORDER_MARGIN_M
         return float(min(max(d, lo), hi)) if lo < hi else 0.5 * (lo + hi)
+
+    def _swerve_cap(self, s_m: float) -> float:
+        """No friction pacing of box lane changes: the presets keep their calibrated
+        swerve_speed_mps (and their own mistakes)."""
+        return math.inf
 
     def _company(self, view: DriverView) -> bool:
         """A human keeps to swerve_speed_mps in every lane change, alone or not."""
