@@ -241,26 +241,9 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
 
 
 def _cmd_check(args: argparse.Namespace) -> int:
-    from agents.commands.run import check_scenario
-    from cosim.scenario.loader import load_scenario
+    from agents.commands.check import check_command
 
-    cfg = load_scenario(args.scenario)
-    t = cfg.track
-    if cfg.population is not None:
-        from agents.commands.run import check_total_races
-
-        laps = cfg.population.laps_per_participant
-        check_total_races(cfg, laps, str(args.scenario), "[population].laps_per_participant")
-    track = check_scenario(cfg, cfg.sumo.gui).track  # [sumo] gui needs a display in `run`
-    print(f"{cfg.name}: {cfg.description}")
-    print(
-        f"  track: {t.net.name}, {track.length_m:.1f} m, {track.n_lanes} lanes, "
-        f"start {track.start_s_m:.1f} m, finish {track.finish_s_m:.1f} m"
-    )
-    for v in cfg.vehicles:
-        print(f"  vehicle {v.name}: {v.kind}, {v.lane} lane, driver {v.driver}")
-    print(f"  v2v: {cfg.v2v.topology}; laps {cfg.laps}; seed {cfg.seed}")
-    return EXIT_OK
+    return check_command(args)
 
 
 def _cmd_models(args: argparse.Namespace) -> int:

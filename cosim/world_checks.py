@@ -18,6 +18,7 @@ from cosim.observation import ObservationLayout
 from cosim.scenario.schema import ScenarioConfig
 from cosim.sensors import DEFAULT_RAY_ANGLES_DEG
 from cosim.track import Track
+from cosim.track_report import drivability_problem
 
 
 def _clear_of_starts_m(c: ScenarioConfig, t: Track, params: VehicleParams) -> float:
@@ -81,6 +82,9 @@ def check_track_fit(
             )
     if t.n_lanes < 2:
         raise ConfigError(file, "[track].route", "the AV task needs a road of at least two lanes")
+    problem = drivability_problem(t, params)
+    if problem is not None:
+        raise ConfigError(file, "[track]", f"{t.net_file.name} cannot be driven: {problem}")
     check_traffic_fit(c, t, file)
 
 

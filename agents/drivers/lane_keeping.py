@@ -1,20 +1,28 @@
 """Scripted lane-keeping driver: pure pursuit on the assigned lane + a curvature speed plan.
 
-It is the baseline the RL agents are compared with and the base of the human-driver
-models. It reads privileged state (the track, its own pose, the obstacles) the way a
-human reads the road, and drives the same car through the same (steer, throttle)
-interface as the AVs.
+It is the baseline the RL agents are compared with, the expert the imitation warm-up
+copies, and the base of the human-driver models. It reads privileged state (the track, its
+own pose, the obstacles) the way a human reads the road, and drives the same car through
+the same (steer, throttle) interface as the AVs.
 
-- **Path**: the assigned lane's centre line; a box in that lane within the preview
-  distance shifts the target into the other lane from `swerve_before_m` before the box
-  to `swerve_after_m` after it, with a smooth (cosine) transition.
+- **Path**: the assigned lane's drivable line (`cosim.lane_plan`: the lane centre, its sharp
+  vertices rounded within the lane, as on OSM-like polylines); a box in that lane within the
+  preview distance shifts the target onto the other lane's line from `swerve_before_m`
+  before the box to `swerve_after_m` after it, with a smooth (cosine) transition.
 - **Steering**: pure pursuit towards the path point `lookahead_s * speed +
-  lookahead_min_m` ahead (arc length), delta = atan(2 L sin(alpha) / l_d).
-- **Speed**: v(s) = sqrt(a_lat / |kappa(s)|) capped at the top speed, with
-  `lateral_accel_fraction` of the friction limit; a backward pass limits it to what
-  braking at `brake_accel_fraction` of the friction limit can reach; lane changes are
-  driven at most at `swerve_speed_mps`.
+  lookahead_min_m` ahead (arc length), delta = atan(2 L sin(alpha) / l_d), scaled by
+  1 + K v^2 / L for the tyres' understeer (K from `cosim.tyre`).
+- **Speed**: v(s) = sqrt(a_lat / |kappa(s)|) on the line's curvature (either direction,
+  either lane) capped at the top speed, with `lateral_accel_fraction` of the friction
+  limit; a backward pass limits it to what braking at `brake_accel_fraction` of the friction
+  limit can reach. A lane change is driven no faster than either lane's plan, nor than the
+  friction holds on the change's own bend added to the lines' (so lane changes in curves
+  slow down); with another vehicle within `company_m`, also no faster than
+  `swerve_speed_mps` until the car is back on its line.
 - **Throttle**: proportional on the speed error, negative = brake.
+
+`ideal_lap_s` is the plan's friction-limited ideal lap (standing start, accelerating at the
+drive limit): the yardstick its lap times are judged against.
 """
 
 from __future__ import annotations
@@ -28,8 +36,19 @@ import numpy as np
 
 from cosim import dynamics
 from cosim.drivers import DriverContext, DriverView
+from cosim.lane_plan import G_MPS2, ideal_lap_time_s, lane_plan, speed_profile
+from cosim.tyre import understeer_gradient_rad_s2_per_m
 
-G_MPS2 = 9.81
+__all__ = [
+    "G_MPS2",
+    "LaneKeepingDriver",
+    "LaneKeepingParams",
+    "ideal_lap_s",
+    "ideal_lap_time_s",
+    "make_lane_keeping",
+    "planned_speed",
+    "speed_profile",
+]
 
 
 @dataclass(frozen=True)
@@ -43,8 +62,9 @@ class LaneKeepingParams:
     speed_gain: float = 0.6  # throttle per m/s of speed error [s/m]
     preview_m: float = 45.0  # how far ahead boxes are looked for [m]
     swerve_before_m: float = 22.0  # start of the lane change before a box [m]
-    swerve_after_m: float = 9.0  # return to the lane after a box [m]
-    swerve_speed_mps: float = 7.0  # speed cap while changing lanes [m/s]
+    swerve_after_m: float = 20.0  # return to the lane after a box [m]
+    swerve_speed_mps: float = 7.0  # speed cap while changing lanes near others [m/s]
+    company_m: float = 50.0  # another vehicle this close along the road: lane changes capped [m]
     speed_factor: float = 1.0  # scales the whole speed plan (human presets) [-]
     follow_gap_m: float = 8.0  # centre-to-centre gap kept to a vehicle ahead in the lane [m]
     follow_gain: float = 0.5  # speed added per m of gap beyond follow_gap_m [1/s]
@@ -73,17 +93,6 @@ class LaneKeepingParams:
         return cls(**values)
 
 
-def speed_profile(
-    curvature: np.ndarray, ds_m: float, v_max_mps: float, a_lat_mps2: float, a_brake_mps2: float
-) -> np.ndarray:
-    """Highest speed [m/s] at each s: the curve limit, then reachable by braking ahead."""
-    with np.errstate(divide="ignore"):
-        v = np.minimum(v_max_mps, np.sqrt(a_lat_mps2 / np.maximum(np.abs(curvature), 1e-9)))
-    for i in range(len(v) - 2, -1, -1):
-        v[i] = min(v[i], math.sqrt(v[i + 1] ** 2 + 2.0 * a_brake_mps2 * ds_m))
-    return v
-
-
 class LaneKeepingDriver:
     """Pure pursuit + speed plan on the assigned lane, swerving around boxes."""
 
@@ -92,22 +101,21 @@ class LaneKeepingDriver:
         self.ctx: DriverContext | None = None
 
     def reset(self, ctx: DriverContext) -> None:
-        """Precompute the speed plan of the assigned lane."""
+        """Precompute the drivable lines and speed plans of the assigned and the other lane."""
         self.ctx = ctx
         self._boxes: list[float] = []
         self._held: set[float] = set()
-        t, p = ctx.track, self.p
-        mu = ctx.params.tyre.mu_peak
+        t = ctx.track
         self._ds = float(t.s[1] - t.s[0])
-        self._plan = p.speed_factor * speed_profile(
-            t.lane_curvature[ctx.lane],
-            self._ds,
-            ctx.params.top_speed_mps,
-            p.lateral_accel_fraction * mu * G_MPS2,
-            p.brake_accel_fraction * mu * G_MPS2,
-        )
         self._other = 1 - ctx.lane if t.n_lanes >= 2 else ctx.lane
+        self._plan = planned_speed(t, ctx.lane, ctx.params, self.p)
+        self._other_plan = planned_speed(t, self._other, ctx.params, self.p)
+        self._own_d = lane_plan(t, ctx.lane, ctx.params.width_m).d_m
+        self._other_d = lane_plan(t, self._other, ctx.params.width_m).d_m
+        self._own_kappa = lane_plan(t, ctx.lane, ctx.params.width_m).curvature
+        self._other_kappa = lane_plan(t, self._other, ctx.params.width_m).curvature
         self._wheelbase = ctx.params.wheelbase_m
+        self._understeer = max(0.0, understeer_gradient_rad_s2_per_m(ctx.params))
         self._max_steer = ctx.params.max_steer_rad
 
     def _index(self, s_m: float) -> int:
@@ -126,16 +134,27 @@ class LaneKeepingDriver:
 
     def target_offset(self, s_m: float, view: DriverView) -> float:
         """Lateral target d [m] at arc length `s_m`: own lane, or the other around boxes."""
-        t = self.ctx.track
         i = self._index(s_m)
-        own = float(t.lane_offsets_m[self.ctx.lane, i])
-        other = float(t.lane_offsets_m[self._other, i])
+        own = float(self._own_d[i])
+        other = float(self._other_d[i])
+        return own + self._shift(s_m) * (other - own)
+
+    def _shift(self, s_m: float) -> float:
+        """Share [0, 1] of the way into the other lane at `s_m` (the boxes' lane changes)."""
         shift = 0.0
         for s_box in self._boxes:
             if s_box in self._held:
                 continue
             shift = max(shift, _blend(s_box - s_m, self.p.swerve_before_m, self.p.swerve_after_m))
-        return own + shift * (other - own)
+        return shift
+
+    def _changing_lanes(self, view: DriverView, s_t: float, d_t: float) -> bool:
+        """True while a lane change around a box is under way or ahead within the lookahead,
+        or the car is not yet back on its line after one."""
+        i = self._index(view.s_m)
+        back = self._shift(view.s_m) <= 0.01
+        settling = bool(self._boxes) and back and abs(view.d_m - float(self._own_d[i])) > 0.3
+        return self._shift(s_t) > 0.01 or not back or settling
 
     def _other_lane_busy(self, view: DriverView) -> bool:
         """True if another vehicle is beside us in the other lane (a swerve would hit it)."""
@@ -165,9 +184,7 @@ class LaneKeepingDriver:
         v = math.hypot(st[dynamics.VX], st[dynamics.VY])
         p, t = self.p, self.ctx.track
         self._boxes = [
-            b
-            for b in self._own_boxes(view)
-            if -p.swerve_after_m - 7.0 < b - view.s_m < p.preview_m
+            b for b in self._own_boxes(view) if -p.swerve_after_m - 7.0 < b - view.s_m < p.preview_m
         ]
         # hold back from a lane change while the other lane is occupied beside us
         self._held = set()
@@ -185,11 +202,15 @@ class LaneKeepingDriver:
         lx, ly = c * dx + s * dy, -s * dx + c * dy
         alpha = math.atan2(ly, lx)
         delta = math.atan2(2.0 * self._wheelbase * math.sin(alpha), max(math.hypot(lx, ly), 1e-3))
+        # the tyres slip: a steady turn needs delta = kappa (L + K v^2), pure pursuit gives L kappa
+        delta *= 1.0 + self._understeer * v * v / self._wheelbase
         steer = float(np.clip(delta / self._max_steer, -1.0, 1.0))
         i0, i1 = self._index(view.s_m), self._index(view.s_m + max(v * 0.5, 2.0))
         v_target = float(self._plan[i0 : i1 + 1].min())
-        if abs(d_t - self.target_offset(view.s_m, view)) > 0.05 or self._swerving(view):
+        if self._changing_lanes(view, s_t, d_t) and self._company(view):
             v_target = min(v_target, p.swerve_speed_mps)
+        if self._boxes:
+            v_target = min(v_target, self._swerve_cap(view.s_m))
         for b in self._held:  # stop short of a box we may not pass yet
             room = max(0.0, b - view.s_m - 5.0)
             a_b = p.brake_accel_fraction * self.ctx.params.tyre.mu_peak * G_MPS2
@@ -198,9 +219,87 @@ class LaneKeepingDriver:
         throttle = float(np.clip(p.speed_gain * (v_target - v), -1.0, 1.0))
         return steer, throttle
 
+    def _company(self, view: DriverView) -> bool:
+        """True if another vehicle is within `company_m` along the road (then lane changes
+        keep to `swerve_speed_mps`; alone, only the friction limit paces them)."""
+        return any(abs(float(s_o) - view.s_m) < self.p.company_m for s_o, _ in view.others_sd)
+
+    def _bend(self, s_m: float) -> float:
+        """Curvature [1/m] the box lane changes add at `s_m` (cosine ramps: |other - own|
+        times the second derivative of the share), 0 off the ramps."""
+        i = self._index(s_m)
+        width = abs(float(self._other_d[i] - self._own_d[i]))
+        out = 0.0
+        for s_box in self._boxes:
+            if s_box not in self._held:
+                out = max(out, width * _blend_bend(s_box - s_m, self.p.swerve_before_m,
+                                                   self.p.swerve_after_m))  # fmt: skip
+        return out
+
+    def _swerve_cap(self, s_m: float) -> float:
+        """Speed [m/s] that the tyres hold through the box lane changes ahead: on each point
+        within the braking reach, the tighter lane line's curvature plus the change's own
+        bend at lateral_accel_fraction of the friction limit, reachable by braking."""
+        p = self.p
+        mu_g = self.ctx.params.tyre.mu_peak * G_MPS2
+        a_lat, a_b = p.lateral_accel_fraction * mu_g, p.brake_accel_fraction * mu_g
+        reach = self.ctx.params.top_speed_mps**2 / (2.0 * a_b)
+        cap = math.inf
+        for ahead in np.arange(0.0, reach + 1.0, 1.0):
+            s_q = s_m + float(ahead)
+            if self._shift(s_q) <= 0.01:
+                continue
+            i = self._index(s_q)
+            kappa = max(abs(float(self._own_kappa[i])), abs(float(self._other_kappa[i])))
+            v_q = min(math.sqrt(a_lat / max(kappa + self._bend(s_q), 1e-9)),
+                      float(self._other_plan[i]))  # fmt: skip
+            cap = min(cap, math.sqrt(v_q * v_q + 2.0 * a_b * float(ahead)))
+        return cap
+
     def _swerving(self, view: DriverView) -> bool:
-        own = float(self.ctx.track.lane_offsets_m[self.ctx.lane, self._index(view.s_m)])
+        own = float(self._own_d[self._index(view.s_m)])
         return abs(self.target_offset(view.s_m, view) - own) > 0.05
+
+
+def planned_speed(track: Any, lane: int, params: Any, p: LaneKeepingParams) -> np.ndarray:
+    """The speed plan [m/s] on `lane`'s drivable line: the friction limit of its curvature
+    at `lateral_accel_fraction`, braking ahead at `brake_accel_fraction`, capped at the top
+    speed, times `speed_factor`."""
+    plan = lane_plan(track, lane, params.width_m)
+    mu_g = params.tyre.mu_peak * G_MPS2
+    return p.speed_factor * speed_profile(
+        plan.curvature,
+        plan.ds_m,
+        params.top_speed_mps,
+        p.lateral_accel_fraction * mu_g,
+        p.brake_accel_fraction * mu_g,
+    )
+
+
+def ideal_lap_s(track: Any, lane: int, params: Any, p: LaneKeepingParams | None = None) -> float:
+    """The planner's friction-limited ideal lap [s] on `lane`: its speed plan from a standing
+    start (accelerating at most at the drive force / mass, and the friction limit)."""
+    p = p or LaneKeepingParams()
+    a_acc = min(params.max_drive_force_n / params.mass_kg, params.tyre.mu_peak * G_MPS2)
+    return ideal_lap_time_s(
+        planned_speed(track, lane, params, p),
+        lane_plan(track, lane, params.width_m).ds_m,
+        track.s,
+        track.start_s_m,
+        track.finish_s_m,
+        a_acc,
+    )
+
+
+def _blend_bend(before_m: float, ramp_in_m: float, ramp_out_m: float) -> float:
+    """Peak |d^2 share / ds^2| [1/m^2] of the `_blend` ramp that `before_m` (distance ahead
+    of a box) lies on: pi^2 / (2 ramp^2) on a ramp, 0 beside the box and beyond (the peak,
+    not the local value: pure pursuit lags the path, the whole ramp is driven at its pace)."""
+    if ramp_in_m + 6.0 >= before_m > 6.0:
+        return 0.5 * math.pi**2 / ramp_in_m**2
+    if -6.0 > before_m >= -ramp_out_m - 6.0:
+        return 0.5 * math.pi**2 / ramp_out_m**2
+    return 0.0
 
 
 def _blend(before_m: float, ramp_in_m: float, ramp_out_m: float) -> float:
