@@ -83,7 +83,7 @@ def main() -> int:
         if c.name == "urban_track":
             radius, kinks = 15.0 - 1.75, 0  # sumo_net/design.py: 15 m at the road centre
         else:
-            course = draw_course(int(c.name.split("_")[1]), entries[0].params)
+            course = draw_course(int(c.name.split("_")[1]), entries[0].params, c.attempt)
             radius = course.min_lane_radius_m
             kinks = sum(1 for a in course.atoms if isinstance(a, Kink) and a.node)
         margin = margin_m(track)

@@ -55,6 +55,7 @@ class BuiltCourse:
     min_lane_radius_m: float  # tightest arc at a lane centre [m] (inf: none)
     features: tuple[str, ...]
     junction_kinks: int  # polyline vertices that sit on a node (angular junctions)
+    attempt: int = 0  # the RNG stream (seed, attempt) of the course that was kept
 
 
 def _fmt(v: float) -> str:
@@ -112,7 +113,8 @@ def render_sources(course: Course) -> dict[str, str]:
     shapes = edge_shapes(course)
     p = course.params
     header = (
-        f"<!-- coopdrive net generate: seed {course.seed}, generator v{GENERATOR_VERSION}, "
+        f"<!-- coopdrive net generate: seed {course.seed}, attempt {course.attempt}, "
+        f"generator v{GENERATOR_VERSION}, "
         f"params {json.dumps(p.as_dict(), sort_keys=True)} -->\n"
     )
     n = len(shapes)
@@ -173,7 +175,48 @@ def _built(course: Course, net: Path) -> BuiltCourse:
         min_lane_radius_m=course.min_lane_radius_m,
         features=course.features,
         junction_kinks=sum(1 for a in course.atoms if isinstance(a, Kink) and a.node),
+        attempt=course.attempt,
     )
+
+
+def drivability_problem(built: BuiltCourse) -> str | None:
+    """Why `coopdrive check` would refuse the built course for the default car (the
+    scenario `sumo_net.scenario_text` writes), or None if it is drivable."""
+    from cosim.errors import NetworkError
+    from cosim.scenario.schema import PhysicsConfig
+    from cosim.track import Track
+    from cosim.track_report import drivability_problem as problem
+    from cosim.vehicle import vehicle_params
+
+    try:
+        track = Track.from_net(built.net_file, built.route, start_s_m=5.0, finish_from_end_m=10.0)
+    except (NetworkError, ValueError) as err:
+        return str(err)
+    return problem(track, vehicle_params(PhysicsConfig()))
+
+
+def write_drivable_course(
+    seed: int, params: GeneratorParams, out_dir: str | os.PathLike[str]
+) -> BuiltCourse:
+    """Draw, build and check the course of `seed` into out_dir; a build that `check` would
+    refuse is redrawn from the seed's next RNG stream (deterministic: netconvert and the
+    check are). ValueError if the streams run out."""
+    attempt = 0
+    while True:
+        built = write_course(draw_course(seed, params, attempt), out_dir)
+        if drivability_problem(built) is None:
+            return built
+        attempt = built.attempt + 1
+
+
+_ATTEMPT = re.compile(r"attempt (\d+),")
+
+
+def _cached_attempt(final: Path) -> int:
+    """The kept attempt recorded in a cached course's node file header."""
+    head = (final / f"{NAME}.nod.xml").read_text(encoding="utf-8")[:400]
+    m = _ATTEMPT.search(head)
+    return int(m.group(1)) if m else 0
 
 
 def cache_key(seed: int, params: GeneratorParams) -> str:
@@ -196,15 +239,15 @@ def generate_course(
     cache_dir: str | os.PathLike[str] | None = None,
 ) -> BuiltCourse:
     """Draw and build the course of `seed`: into out_dir, or (None) once into the cache.
+    Only a course that `coopdrive check` accepts is kept (`write_drivable_course`).
 
     Returns net path, route and stats. ValueError for bad seed/params, NetworkError if
     netconvert fails. Cache entries are written to a temporary folder and renamed, so
     parallel callers never see half a course.
     """
     p = params or GeneratorParams()
-    course = draw_course(seed, p)
     if out_dir is not None:
-        return write_course(course, out_dir)
+        return write_drivable_course(seed, p, out_dir)
     folder = Path(cache_dir) if cache_dir is not None else default_cache_dir()
     final = folder / cache_key(seed, p)
     net = final / f"{NAME}.net.xml"
@@ -212,9 +255,9 @@ def generate_course(
         folder.mkdir(parents=True, exist_ok=True)
         tmp = Path(tempfile.mkdtemp(prefix=".build_", dir=folder))
         try:
-            write_course(course, tmp)
+            write_drivable_course(seed, p, tmp)
             with contextlib.suppress(OSError):  # another process got there first
                 tmp.rename(final)
         finally:
             shutil.rmtree(tmp, ignore_errors=True)
-    return _built(course, net)
+    return _built(draw_course(seed, p, _cached_attempt(final)), net)

@@ -24,7 +24,8 @@ import numpy as np
 
 from sumo_net.design import Arc, Straight
 
-GENERATOR_VERSION = 1  # bump when a seed's course changes: invalidates cached builds
+GENERATOR_VERSION = 2  # bump when a seed's course changes: invalidates cached builds
+# v2: a draw that `coopdrive check` refuses once built is redrawn (sumo_net.course)
 FEATURES = ("straight", "arc", "hairpin", "chicane", "sbend", "polyline")
 MIN_LENGTH_M, MAX_LENGTH_M = 400.0, 1200.0  # the accepted course lengths [m]
 MIN_LANE_RADIUS_M = 15.0  # tightest arc at a lane centre that may be asked for [m]
@@ -303,15 +304,18 @@ def _attempt(seed: int, attempt: int, p: GeneratorParams) -> Course | None:
     return course
 
 
-def draw_course(seed: int, params: GeneratorParams | None = None) -> Course:
-    """The course of `seed`: the first of its RNG streams that gives a valid loop.
+def draw_course(
+    seed: int, params: GeneratorParams | None = None, first_attempt: int = 0
+) -> Course:
+    """The course of `seed`: the first of its RNG streams from `first_attempt` on that gives
+    a valid loop (`sumo_net.course` asks for the next one when a build is not drivable).
 
-    Raises ValueError if none of MAX_ATTEMPTS streams does (only with odd params).
+    Raises ValueError if none of the streams up to MAX_ATTEMPTS does (only with odd params).
     """
     if not 0 <= seed < 2**31:
         raise ValueError(f"seed: must be in 0..2^31-1, got {seed}")
     p = params or GeneratorParams()
-    for attempt in range(MAX_ATTEMPTS):
+    for attempt in range(first_attempt, MAX_ATTEMPTS):
         course = _attempt(seed, attempt, p)
         if course is not None:
             return course

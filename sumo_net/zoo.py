@@ -54,6 +54,7 @@ class ZooCourse:
     name: str
     net_file: Path
     route: tuple[str, ...]
+    attempt: int = 0  # the seed's RNG stream that gave the course (`draw_course`)
 
 
 def zoo_courses(set_name: str, *, with_urban: bool = True) -> list[ZooCourse]:
@@ -61,7 +62,7 @@ def zoo_courses(set_name: str, *, with_urban: bool = True) -> list[ZooCourse]:
     out = []
     for entry in zoo_entries(set_name):
         b = build_zoo_course(entry)
-        out.append(ZooCourse(f"{set_name}_{entry.seed}", b.net_file, b.route))
+        out.append(ZooCourse(f"{set_name}_{entry.seed}", b.net_file, b.route, b.attempt))
     if set_name == "test" and with_urban:
         from sumo_net.build import urban_track_net
         from sumo_net.design import route

@@ -12,7 +12,7 @@ from agents.cli import main
 from cosim.errors import NetworkError
 from cosim.scenario.loader import load_scenario
 from cosim.track import Track
-from sumo_net.course import cache_key, generate_course
+from sumo_net.course import cache_key, generate_course, write_course
 from sumo_net.generator import GeneratorParams
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -132,3 +132,21 @@ def test_import_osm_two_way_road_takes_one_direction(tmp_path: Path) -> None:
     assert track.n_lanes == 2 and imp.length_m > 380.0
     backward = [e.startswith("-") for e in imp.route]
     assert all(backward) or not any(backward)  # one direction only
+
+
+def test_a_course_check_would_refuse_is_redrawn_deterministically(tmp_path: Path) -> None:
+    """Seed 9000's first draw builds a spot the car cannot turn (`check` refuses it): the
+    generator keeps the seed's next drivable stream instead, the same one every time."""
+    from sumo_net.course import drivability_problem
+    from sumo_net.generator import draw_course
+
+    refused = write_course(draw_course(9000), tmp_path / "first")
+    assert drivability_problem(refused) is not None
+    a = generate_course(9000, out_dir=tmp_path / "a")
+    b = generate_course(9000, out_dir=tmp_path / "b")
+    assert a.attempt > refused.attempt
+    assert drivability_problem(a) is None
+    assert a.net_file.read_bytes() == b.net_file.read_bytes()
+    cached = generate_course(9000, cache_dir=tmp_path / "cache")
+    assert cached.attempt == a.attempt and cached.route == a.route
+    assert generate_course(9000, cache_dir=tmp_path / "cache").attempt == a.attempt

@@ -38,7 +38,7 @@ def test_every_test_course_builds_and_drives_as_a_track(tmp_path: Path, monkeypa
         track = Track.from_net(c.net_file, c.route)
         assert track.n_lanes == 2
         if c.name != "urban_track":
-            course = draw_course(int(c.name.split("_")[1]))
+            course = draw_course(int(c.name.split("_")[1]), first_attempt=c.attempt)
             assert 400 <= course.length_m <= 1200
             assert course.min_lane_radius_m >= 15.0
             assert min_clearance_m(course.atoms, 7.0) >= 10.0
