@@ -54,7 +54,10 @@ __all__ = [
 class LaneKeepingParams:
     """Tuning of the lane-keeping driver (scenario ``driver_options``); SI units."""
 
-    lateral_accel_fraction: float = 0.75  # share of mu*g used in curves [-]
+    # share of mu_peak*g used in curves [-]; 0.6, not 0.75: the tyres slide at mu_slide
+    # (0.83 mu_peak here) and the throttle shares their grip, so 0.75 left no room for
+    # the pure-pursuit overshoot at a curve entry (outer-lane slides on zoo courses)
+    lateral_accel_fraction: float = 0.6
     brake_accel_fraction: float = 0.6  # share of mu*g used to plan braking [-]
     lookahead_s: float = 0.45  # pure-pursuit distance per m/s of speed [s]
     lookahead_min_m: float = 3.5  # pure-pursuit distance at standstill [m]
