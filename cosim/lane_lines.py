@@ -16,6 +16,7 @@ the road at the inside of every corner. Here:
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numba
@@ -185,7 +186,11 @@ def _corner_radius(turn: np.ndarray, corridor_m: float) -> np.ndarray:
 def _merge_corners(q: np.ndarray, corridor_m: float, sharp_radius_m: float) -> np.ndarray:
     """Join a sharp vertex and a neighbour that turns the same way, too close to round apart,
     into one vertex where their outer segments meet (one corner that sampling or a junction
-    lane cut into several), unless that vertex lies more than corridor_m / 2 off the line."""
+    lane cut into several), unless that vertex lies more than corridor_m / 2 off the line.
+    The distance is taken to the original line the two vertices stand for, so that merges
+    one after another cannot walk the corner off the lane."""
+    orig = q
+    span = [(i, i) for i in range(len(q))]  # original vertices each vertex stands for
     while len(q) >= 4:
         u, length, turn = _turns(q)
         rate = np.abs(turn) / np.maximum(np.minimum(length[:-1], length[1:]), 1e-9)
@@ -204,14 +209,21 @@ def _merge_corners(q: np.ndarray, corridor_m: float, sharp_radius_m: float) -> n
             diff = q[j + 2] - q[j + 1]
             t = (diff[0] * u1[1] - diff[1] * u1[0]) / cross
             corner = q[j + 1] + t * u0
-            if t <= 0 or _seg_distance(corner[None, :], q[j + 1], q[j + 2]) > corridor_m / 2.0:
+            lo, hi = span[j + 1][0], span[j + 2][1]
+            if t <= 0 or _chain_distance(corner, orig[lo : hi + 1]) > corridor_m / 2.0:
                 continue
             q = np.concatenate([q[: j + 1], [corner], q[j + 3 :]])
+            span = [*span[: j + 1], (lo, hi), *span[j + 3 :]]
             merged = True
             break
         if not merged:
             break
     return q
+
+
+def _chain_distance(point: np.ndarray, chain: np.ndarray) -> float:
+    """Distance [m] of a point from the polyline chain (K >= 2, 2)."""
+    return min(_seg_distance(point[None, :], a, b) for a, b in itertools.pairwise(chain))
 
 
 def _seg_distance(pts: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
