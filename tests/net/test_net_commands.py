@@ -12,7 +12,7 @@ from agents.cli import main
 from cosim.errors import NetworkError
 from cosim.scenario.loader import load_scenario
 from cosim.track import Track
-from sumo_net.course import cache_key, generate_course, write_course
+from sumo_net.course import cache_key, generate_course
 from sumo_net.generator import GeneratorParams
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -134,19 +134,32 @@ def test_import_osm_two_way_road_takes_one_direction(tmp_path: Path) -> None:
     assert all(backward) or not any(backward)  # one direction only
 
 
-def test_a_course_check_would_refuse_is_redrawn_deterministically(tmp_path: Path) -> None:
-    """Seed 9000's first draw builds a spot the car cannot turn (`check` refuses it): the
-    generator keeps the seed's next drivable stream instead, the same one every time."""
-    from sumo_net.course import drivability_problem
+
+def test_a_course_check_would_refuse_is_redrawn_deterministically(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A build that `check` refuses is replaced by the seed's next drivable RNG stream, the
+    same one every time, and the cache remembers which stream it kept."""
+    import sumo_net.course as course_mod
     from sumo_net.generator import draw_course
 
-    refused = write_course(draw_course(9000), tmp_path / "first")
-    assert drivability_problem(refused) is not None
+    first = draw_course(9000).attempt
+    assert course_mod.drivability_problem(generate_course(9000, out_dir=tmp_path / "0")) is None
+    real = course_mod.drivability_problem
+    refused: list[int] = []
+
+    def refuse_first(built):  # stands in for a course the road model finds undrivable
+        if built.attempt == first:
+            refused.append(built.attempt)
+            return "lane 0 turns on a 5.1 m radius"
+        return real(built)
+
+    monkeypatch.setattr(course_mod, "drivability_problem", refuse_first)
     a = generate_course(9000, out_dir=tmp_path / "a")
     b = generate_course(9000, out_dir=tmp_path / "b")
-    assert a.attempt > refused.attempt
-    assert drivability_problem(a) is None
+    assert refused and a.attempt > first and b.attempt == a.attempt
+    assert f"attempt {a.attempt}," in (tmp_path / "a" / "course.nod.xml").read_text()
     assert a.net_file.read_bytes() == b.net_file.read_bytes()
     cached = generate_course(9000, cache_dir=tmp_path / "cache")
-    assert cached.attempt == a.attempt and cached.route == a.route
+    assert (cached.attempt, cached.route) == (a.attempt, a.route)
     assert generate_course(9000, cache_dir=tmp_path / "cache").attempt == a.attempt

@@ -34,9 +34,16 @@ def test_every_test_course_builds_and_drives_as_a_track(tmp_path: Path, monkeypa
     from cosim.track import Track
 
     monkeypatch.setenv("COOPDRIVE_CACHE", str(tmp_path))
+    from cosim.scenario.schema import PhysicsConfig
+    from cosim.track_report import drivability_problem
+    from cosim.vehicle import vehicle_params
+
+    car = vehicle_params(PhysicsConfig())
     for c in zoo_courses("test"):
         track = Track.from_net(c.net_file, c.route)
         assert track.n_lanes == 2
+        checked = Track.from_net(c.net_file, c.route, start_s_m=5.0, finish_from_end_m=10.0)
+        assert drivability_problem(checked, car) is None, c.name  # `check` accepts it
         if c.name != "urban_track":
             course = draw_course(int(c.name.split("_")[1]), first_attempt=c.attempt)
             assert 400 <= course.length_m <= 1200
