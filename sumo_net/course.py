@@ -20,6 +20,7 @@ import shutil
 import tempfile
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -219,9 +220,26 @@ def _cached_attempt(final: Path) -> int:
     return int(m.group(1)) if m else 0
 
 
+# the modules whose verdict decides which draw of a seed is kept (`drivability_problem`)
+_CHECK_SOURCES = ("track.py", "lane_lines.py", "lane_plan.py", "track_report.py", "geometry.py")
+
+
+@lru_cache(maxsize=1)
+def road_model_digest() -> str:
+    """Hash of the road model's sources: a changed model may keep another draw of a seed,
+    so it is part of the cache key (a cached course is never one the model now refuses)."""
+    root = Path(__file__).resolve().parent.parent / "cosim"
+    h = hashlib.sha256()
+    for name in _CHECK_SOURCES:
+        h.update((root / name).read_bytes())
+    return h.hexdigest()[:12]
+
+
 def cache_key(seed: int, params: GeneratorParams) -> str:
-    """Folder name of a course in the cache: a hash of (version, seed, params)."""
-    blob = json.dumps([GENERATOR_VERSION, seed, params.as_dict()], sort_keys=True)
+    """Folder name of a course in the cache: a hash of (version, seed, params, road model)."""
+    blob = json.dumps(
+        [GENERATOR_VERSION, seed, params.as_dict(), road_model_digest()], sort_keys=True
+    )
     return f"seed{seed}_{hashlib.sha256(blob.encode()).hexdigest()[:12]}"
 
 
