@@ -20,6 +20,7 @@ import shutil
 import tempfile
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -55,6 +56,7 @@ class BuiltCourse:
     min_lane_radius_m: float  # tightest arc at a lane centre [m] (inf: none)
     features: tuple[str, ...]
     junction_kinks: int  # polyline vertices that sit on a node (angular junctions)
+    attempt: int = 0  # the RNG stream (seed, attempt) of the course that was kept
 
 
 def _fmt(v: float) -> str:
@@ -112,7 +114,8 @@ def render_sources(course: Course) -> dict[str, str]:
     shapes = edge_shapes(course)
     p = course.params
     header = (
-        f"<!-- coopdrive net generate: seed {course.seed}, generator v{GENERATOR_VERSION}, "
+        f"<!-- coopdrive net generate: seed {course.seed}, attempt {course.attempt}, "
+        f"generator v{GENERATOR_VERSION}, "
         f"params {json.dumps(p.as_dict(), sort_keys=True)} -->\n"
     )
     n = len(shapes)
@@ -173,12 +176,70 @@ def _built(course: Course, net: Path) -> BuiltCourse:
         min_lane_radius_m=course.min_lane_radius_m,
         features=course.features,
         junction_kinks=sum(1 for a in course.atoms if isinstance(a, Kink) and a.node),
+        attempt=course.attempt,
     )
 
 
+def drivability_problem(built: BuiltCourse) -> str | None:
+    """Why `coopdrive check` would refuse the built course for the default car (the
+    scenario `sumo_net.scenario_text` writes), or None if it is drivable."""
+    from cosim.errors import NetworkError
+    from cosim.scenario.schema import PhysicsConfig
+    from cosim.track import Track
+    from cosim.track_report import drivability_problem as problem
+    from cosim.vehicle import vehicle_params
+
+    try:
+        track = Track.from_net(built.net_file, built.route, start_s_m=5.0, finish_from_end_m=10.0)
+    except (NetworkError, ValueError) as err:
+        return str(err)
+    return problem(track, vehicle_params(PhysicsConfig()))
+
+
+def write_drivable_course(
+    seed: int, params: GeneratorParams, out_dir: str | os.PathLike[str]
+) -> BuiltCourse:
+    """Draw, build and check the course of `seed` into out_dir; a build that `check` would
+    refuse is redrawn from the seed's next RNG stream (deterministic: netconvert and the
+    check are). ValueError if the streams run out."""
+    attempt = 0
+    while True:
+        built = write_course(draw_course(seed, params, attempt), out_dir)
+        if drivability_problem(built) is None:
+            return built
+        attempt = built.attempt + 1
+
+
+_ATTEMPT = re.compile(r"attempt (\d+),")
+
+
+def _cached_attempt(final: Path) -> int:
+    """The kept attempt recorded in a cached course's node file header."""
+    head = (final / f"{NAME}.nod.xml").read_text(encoding="utf-8")[:400]
+    m = _ATTEMPT.search(head)
+    return int(m.group(1)) if m else 0
+
+
+# the modules whose verdict decides which draw of a seed is kept (`drivability_problem`)
+_CHECK_SOURCES = ("track.py", "lane_lines.py", "lane_plan.py", "track_report.py", "geometry.py")
+
+
+@lru_cache(maxsize=1)
+def road_model_digest() -> str:
+    """Hash of the road model's sources: a changed model may keep another draw of a seed,
+    so it is part of the cache key (a cached course is never one the model now refuses)."""
+    root = Path(__file__).resolve().parent.parent / "cosim"
+    h = hashlib.sha256()
+    for name in _CHECK_SOURCES:
+        h.update((root / name).read_bytes())
+    return h.hexdigest()[:12]
+
+
 def cache_key(seed: int, params: GeneratorParams) -> str:
-    """Folder name of a course in the cache: a hash of (version, seed, params)."""
-    blob = json.dumps([GENERATOR_VERSION, seed, params.as_dict()], sort_keys=True)
+    """Folder name of a course in the cache: a hash of (version, seed, params, road model)."""
+    blob = json.dumps(
+        [GENERATOR_VERSION, seed, params.as_dict(), road_model_digest()], sort_keys=True
+    )
     return f"seed{seed}_{hashlib.sha256(blob.encode()).hexdigest()[:12]}"
 
 
@@ -196,15 +257,15 @@ def generate_course(
     cache_dir: str | os.PathLike[str] | None = None,
 ) -> BuiltCourse:
     """Draw and build the course of `seed`: into out_dir, or (None) once into the cache.
+    Only a course that `coopdrive check` accepts is kept (`write_drivable_course`).
 
     Returns net path, route and stats. ValueError for bad seed/params, NetworkError if
     netconvert fails. Cache entries are written to a temporary folder and renamed, so
     parallel callers never see half a course.
     """
     p = params or GeneratorParams()
-    course = draw_course(seed, p)
     if out_dir is not None:
-        return write_course(course, out_dir)
+        return write_drivable_course(seed, p, out_dir)
     folder = Path(cache_dir) if cache_dir is not None else default_cache_dir()
     final = folder / cache_key(seed, p)
     net = final / f"{NAME}.net.xml"
@@ -212,9 +273,9 @@ def generate_course(
         folder.mkdir(parents=True, exist_ok=True)
         tmp = Path(tempfile.mkdtemp(prefix=".build_", dir=folder))
         try:
-            write_course(course, tmp)
+            write_drivable_course(seed, p, tmp)
             with contextlib.suppress(OSError):  # another process got there first
                 tmp.rename(final)
         finally:
             shutil.rmtree(tmp, ignore_errors=True)
-    return _built(course, net)
+    return _built(draw_course(seed, p, _cached_attempt(final)), net)
