@@ -1,9 +1,14 @@
-"""Obstacle layouts and start positions drawn from a seed, with a held-out layout set.
+"""Obstacle layouts and start positions drawn from a seed: test, validation, training sets.
 
 A layout is the list of boxes (lane, arc length of the centre). Positions are drawn on
-a 1 m grid so that layouts can be compared exactly: the held-out set is a fixed list of
-layouts drawn from `HELDOUT_SEED`, and a training draw that lands on a held-out layout
-is drawn again, so training never sees a held-out layout.
+a 1 m grid so that layouts can be compared exactly. Three disjoint sets, by construction:
+
+- held-out (test): a fixed list drawn from `HELDOUT_SEED`, used by the paper's test
+  scenarios;
+- validation: a fixed list drawn from its own seed stream, `VALIDATION_SEED`, skipping
+  every held-out layout; model selection during training races on these;
+- training: drawn from the episode's seed, drawn again whenever it lands on a held-out
+  or a validation layout, so training never sees either.
 """
 
 from __future__ import annotations
@@ -17,6 +22,7 @@ from cosim.errors import ConfigError
 from cosim.scenario.schema import ObstacleConfig, StartConfig
 
 HELDOUT_SEED = 20_240_613  # fixed: the held-out layouts are the same for every user
+VALIDATION_SEED = 20_251_217  # fixed, a separate stream: the validation layouts
 _GRID_M = 1.0  # [m] obstacle positions are multiples of this
 _MAX_TRIES = 2000
 LANE_INDEX = {"right": 0, "left": 1}
@@ -33,6 +39,11 @@ class ObstacleBox:
 
 
 Layout = tuple[ObstacleBox, ...]
+
+
+def layout_key(layout: Layout) -> tuple[tuple[int, int], ...]:
+    """A layout as comparable data: sorted (lane, grid position) of its boxes."""
+    return _key(layout)
 
 
 def _key(layout: Layout) -> tuple[tuple[int, int], ...]:
@@ -76,6 +87,26 @@ def heldout_layouts(cfg: ObstacleConfig, file: str = "") -> tuple[Layout, ...]:
     return tuple(out)
 
 
+@lru_cache(maxsize=32)
+def validation_layouts(cfg: ObstacleConfig, file: str = "") -> tuple[Layout, ...]:
+    """The fixed validation layouts of this obstacle configuration (none is held out)."""
+    rng = np.random.default_rng(VALIDATION_SEED)
+    seen = {_key(layout) for layout in heldout_layouts(cfg, file)}
+    out: list[Layout] = []
+    for _ in range(cfg.validation_layouts * 20):
+        layout = _draw(cfg, rng, file)
+        if _key(layout) not in seen:
+            seen.add(_key(layout))
+            out.append(layout)
+        if len(out) == cfg.validation_layouts:
+            break
+    if not out:
+        raise ConfigError(
+            file, "[obstacles].layout_set", "no validation layout outside the test set"
+        )
+    return tuple(out)
+
+
 def draw_layout(cfg: ObstacleConfig, rng: np.random.Generator, file: str = "") -> Layout:
     """One obstacle layout for an episode, honouring `mode` and `layout_set`."""
     if cfg.mode == "none":
@@ -85,17 +116,20 @@ def draw_layout(cfg: ObstacleConfig, rng: np.random.Generator, file: str = "") -
             ObstacleBox(LANE_INDEX[p.lane], p.s_m, cfg.length_m, cfg.width_m)
             for p in cfg.placements
         )
-    if cfg.layout_set == "heldout":
-        sets = heldout_layouts(cfg, file)
+    if cfg.layout_set in ("heldout", "validation"):
+        sets = (heldout_layouts if cfg.layout_set == "heldout" else validation_layouts)(cfg, file)
         return sets[int(rng.integers(len(sets)))]
     if cfg.layout_set == "any":
         return _draw(cfg, rng, file)
     banned = {_key(layout) for layout in heldout_layouts(cfg, file)}
+    banned |= {_key(layout) for layout in validation_layouts(cfg, file)}
     for _ in range(_MAX_TRIES):
         layout = _draw(cfg, rng, file)
         if _key(layout) not in banned:
             return layout
-    raise ConfigError(file, "[obstacles].layout_set", "no training layout outside the held-out set")
+    raise ConfigError(
+        file, "[obstacles].layout_set", "no training layout outside the test and validation sets"
+    )
 
 
 def heldout_layout(cfg: ObstacleConfig, index: int, file: str = "") -> Layout:

@@ -46,6 +46,7 @@ def train_command(args: argparse.Namespace) -> int:
     """Validate the curriculum, then train (Ctrl-C saves; --resume continues)."""
     from agents.training.config import load_curriculum
     from agents.training.curriculum import CurriculumRunner
+    from agents.training.evaluation import check_selection
     from cosim.scenario.loader import load_scenario
 
     cfg = load_curriculum(args.curriculum)
@@ -61,6 +62,8 @@ def train_command(args: argparse.Namespace) -> int:
                     f"[stages[{i}]].trainee",
                     f"{st.trainee!r} is not a vehicle of {getattr(st, key).name}",
                 )
+            if key == "eval_scenario":
+                check_selection(sc, str(args.curriculum), f"[stages[{i}]].eval_scenario")
     out = Path(args.out) if args.out else Path("runs") / "train" / cfg.name
     if args.stage > 1:
         prev = out / cfg.stages[args.stage - 2].name / "policy.npz"

@@ -3,7 +3,8 @@
 One SB3 callback does the per-step bookkeeping of a stage so that its order is plain:
 log finished episodes; every `eval_every_steps` export the policy, evaluate it in the
 evaluator process and promote (stop the stage) when the criterion holds; every
-`checkpoint_every_steps` save the model atomically; stop when asked (Ctrl-C, SIGTERM).
+`checkpoint_every_steps` save the model atomically; stop when asked (Ctrl-C, SIGTERM),
+also in the middle of an evaluation.
 """
 
 from __future__ import annotations
@@ -27,6 +28,46 @@ def save_atomic(model: Any, path: Path) -> None:
     tmp = path.with_name(f".{path.stem}.tmp{os.getpid()}.zip")
     model.save(tmp)
     os.replace(tmp, path)
+
+
+def episode_row(stage: str, timesteps: int, info: dict[str, Any]) -> list[object]:
+    """One episodes.csv row (EPISODE_COLUMNS) from a finished episode's info."""
+    ep = info["episode"]
+    terms = info.get("episode_reward_terms", {})
+    return [
+        stage,
+        timesteps,
+        f"{ep['r']:.4f}",
+        ep["l"],
+        info.get("status", ""),
+        info.get("crashes", 0),
+        *(f"{terms.get(t, 0.0):.4f}" for t in TERMS),
+    ]
+
+
+class CsvLog:
+    """Rows appended to a CSV file (header written when the file is new), each flushed
+    at once: the imitation logs, which must survive an interruption."""
+
+    def __init__(self, path: Path, columns: list[str]):
+        self.path = path
+        self.columns = columns
+
+    def _write(self, values: list[object]) -> None:
+        new = not self.path.exists()
+        with self.path.open("a", newline="") as fh:
+            w = csv.writer(fh)
+            if new:
+                w.writerow(self.columns)
+            w.writerow(values)
+
+    def row(self, row: dict[str, Any]) -> None:
+        """Append a row given by column name."""
+        self._write([row.get(c, "") for c in self.columns])
+
+    def episode(self, stage: str) -> Callable[[dict[str, Any], int], None]:
+        """A callback `(info, timesteps)` that appends the finished episode's row."""
+        return lambda info, steps: self._write(episode_row(stage, steps, info))
 
 
 class StageCallback(BaseCallback):
@@ -72,21 +113,8 @@ class StageCallback(BaseCallback):
 
     def _on_step(self) -> bool:
         for info in self.locals.get("infos", []):
-            ep = info.get("episode") if info else None
-            if ep is None:
-                continue
-            terms = info.get("episode_reward_terms", {})
-            self._writer.writerow(
-                [
-                    self.stage,
-                    self.num_timesteps,
-                    f"{ep['r']:.4f}",
-                    ep["l"],
-                    info.get("status", ""),
-                    info.get("crashes", 0),
-                    *(f"{terms.get(t, 0.0):.4f}" for t in TERMS),
-                ]
-            )
+            if info and info.get("episode") is not None:
+                self._writer.writerow(episode_row(self.stage, self.num_timesteps, info))
         self.progress(self.num_timesteps - self._last_seen)
         self._last_seen = self.num_timesteps
         if self.should_stop():
@@ -101,6 +129,9 @@ class StageCallback(BaseCallback):
             self._fh.flush()
             if self.evaluate(self.num_timesteps):
                 self.promoted = True
+                return False
+            if self.should_stop():  # stopped during the evaluation (it is redone on resume)
+                self.interrupted = True
                 return False
         return True
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import Literal
 
 from cosim.errors import ConfigError
 from cosim.scenario.validate import Context, build, read_toml, spec
@@ -105,11 +106,21 @@ class CurriculumConfig:
 
     name: str = spec(doc="curriculum name", pattern=r"[A-Za-z0-9_.\-]{1,64}")
     stages: tuple[StageConfig, ...] = spec(doc="[[stages]] in order", min_len=1)
+    mode: Literal["imitation_ppo", "pure_ppo"] = spec(
+        "imitation_ppo",
+        doc="imitation_ppo: DAgger warm start from the scripted driver, then PPO; "
+        "pure_ppo: PPO only (no imitation, no expert, no anchor), as in the paper",
+    )
     seed: int = spec(0, doc="seed of everything (worlds, PPO, imitation)", ge=0, lt=2**31)
     n_worlds: int = spec(16, doc="batched worlds in the training process", ge=1, le=256)
     ppo: PPOConfig = spec(doc="[ppo] table", default_factory=PPOConfig)
     imitation: ImitationConfig = spec(doc="[imitation] table", default_factory=ImitationConfig)
     file: Path | None = field(default=None, metadata={"internal": True})
+
+    @property
+    def uses_imitation(self) -> bool:
+        """Whether stages start with the DAgger warm-up (never in pure-PPO mode)."""
+        return self.mode != "pure_ppo" and self.imitation.enabled
 
     def stage(self, name: str) -> StageConfig:
         """The stage called `name`."""
@@ -126,6 +137,15 @@ def load_curriculum(path: str | Path) -> CurriculumConfig:
     data = read_toml(path, shown, "curriculum file")
     ctx = Context(shown, path.resolve().parent)
     cfg = build(CurriculumConfig, data, ctx)
+    if cfg.mode == "pure_ppo":
+        if "imitation" in data:
+            raise ConfigError(shown, "[imitation]", "not allowed with mode = 'pure_ppo'")
+        if cfg.ppo.anchor_coef != 0:
+            raise ConfigError(
+                shown,
+                "[ppo].anchor_coef",
+                "must be 0 with mode = 'pure_ppo' (no imitated policy to pull towards)",
+            )
     names = [s.name for s in cfg.stages]
     for i, s in enumerate(cfg.stages):
         if names.count(s.name) > 1:

@@ -22,16 +22,28 @@ from typing import Any
 from tqdm import tqdm
 
 from agents.policy_io import PolicyWeights, load_policy, save_policy
-from agents.training.callbacks import StageCallback, save_atomic
+from agents.training.callbacks import EPISODE_COLUMNS, CsvLog, StageCallback, save_atomic
 from agents.training.config import CurriculumConfig, StageConfig
-from agents.training.evaluation import Evaluator, with_policies
+from agents.training.evaluation import Evaluator, selection_set, with_policies
 from agents.training.imitation import run_dagger
 from agents.training.model import WarmupPPO, export_weights, import_weights, make_model
 from agents.vec_env import BatchedVecEnv
 from cosim.scenario.loader import load_scenario
 
 REPO_ROOT = Path(__file__).resolve().parents[2]  # the checkout (manifests name paths from it)
+EVAL_SEED_OFFSET = 7  # evaluation races use seed curriculum.seed + this
 
+IMITATION_CSV = "imitation.csv"  # one row per DAgger iteration (its env steps: curves' x axis)
+IMITATION_EPISODES_CSV = "imitation_episodes.csv"  # episodes driven during imitation
+IMITATION_COLUMNS = [
+    "iteration",
+    "env_steps",
+    "expert_share",
+    "samples",
+    "loss",
+    "own_episodes",
+    "clean_share",
+]
 EVAL_COLUMNS = [
     "stage",
     "timesteps",
@@ -161,51 +173,80 @@ class CurriculumRunner:
         partners = self._partner_policies(stage)
         train_cfg = with_policies(load_scenario(stage.scenario), partners)
         env = BatchedVecEnv(train_cfg, self.cfg.n_worlds, stage.trainee, seed=seed)
-        ckpt = sdir / "checkpoint.zip"
-        imitation_zip = sdir / "imitation.zip"
         state = self._load_state(sdir)
+        outcome = StageOutcome(None, True)
         try:
-            if self.resume and ckpt.exists():
-                model = WarmupPPO.load(ckpt, env=env, device="cpu")
-                model.critic_warmup_updates = self.cfg.ppo.critic_warmup_updates
-                self.log(f"{stage.name}: resumed at {model.num_timesteps} PPO steps")
-            else:
-                model = make_model(env, self.cfg.ppo, seed, self.out / "tensorboard")
-                if self.resume and imitation_zip.exists():
-                    model = WarmupPPO.load(imitation_zip, env=env, device="cpu")
-                    model.critic_warmup_updates = self.cfg.ppo.critic_warmup_updates
-                    self.log(f"{stage.name}: imitation already done, loaded")
+            model = self._warm_start(stage, env, sdir, seed, init, state)
+            if model is not None:
+                model.anchor_coef = self.cfg.ppo.anchor_coef
+                imitation_zip = sdir / "imitation.zip"
+                if imitation_zip.exists() and model.num_timesteps > 0:  # resumed mid-PPO
+                    model.set_anchor(WarmupPPO.load(imitation_zip, device="cpu"))
                 else:
-                    if init is not None:
-                        import_weights(model, init)
-                    if self.cfg.imitation.enabled:
-                        self.log(f"{stage.name}: imitation warm-up ({stage.trainee})")
-                        rep = run_dagger(
-                            model, env, self.cfg.imitation, seed, self.log, self.should_stop
-                        )
-                        state["imitation"] = rep.__dict__
-                        if self.should_stop():
-                            return StageOutcome(None, True)
-                    save_atomic(model, imitation_zip)
-                    state["wall_s_before"] = (
-                        state.get("wall_s_before", 0.0) + time.perf_counter() - t0
-                    )
-                    t0 = time.perf_counter()
-                    self._save_state(sdir, state)
-            model.anchor_coef = self.cfg.ppo.anchor_coef
-            if imitation_zip.exists() and model.num_timesteps > 0:  # resumed mid-PPO
-                model.set_anchor(WarmupPPO.load(imitation_zip, device="cpu"))
-            else:
-                model.set_anchor()  # the policy PPO starts from (after imitation)
-            outcome = self._ppo(stage, model, sdir, partners, evaluator, state)
+                    model.set_anchor()  # the policy PPO starts from (after imitation)
+                outcome = self._ppo(stage, model, sdir, partners, evaluator, state)
         finally:
             env.close()
-        state["wall_s_before"] = state.get("wall_s_before", 0.0) + time.perf_counter() - t0
-        self._save_state(sdir, state)
+            state["wall_s_before"] = state.get("wall_s_before", 0.0) + time.perf_counter() - t0
+            self._save_state(sdir, state)
         if outcome.interrupted:
             return outcome
         self._write_manifest(stage, sdir, partners, state, model)
         return StageOutcome(load_policy(sdir / "policy.npz"), False)
+
+    def _warm_start(
+        self,
+        stage: StageConfig,
+        env: BatchedVecEnv,
+        sdir: Path,
+        seed: int,
+        init: PolicyWeights | None,
+        state: dict[str, Any],
+    ) -> WarmupPPO | None:
+        """The model PPO starts from: the resumed checkpoint, the saved imitation result,
+        or a new one (previous stage's weights, then the DAgger warm-up unless the
+        curriculum is pure PPO). None if a stop request interrupted the imitation (its
+        state is saved in ``imitation_state.pt`` for --resume)."""
+        ckpt, imitation_zip = sdir / "checkpoint.zip", sdir / "imitation.zip"
+        dagger_file = sdir / "imitation_state.pt"
+        for path, what in ((ckpt, "resumed at {} PPO steps"), (imitation_zip, "imitation done")):
+            if self.resume and path.exists():
+                model = WarmupPPO.load(path, env=env, device="cpu")
+                model.critic_warmup_updates = self.cfg.ppo.critic_warmup_updates
+                self.log(f"{stage.name}: {what.format(model.num_timesteps)}, loaded {path.name}")
+                return model
+        model = make_model(env, self.cfg.ppo, seed, self.out / "tensorboard")
+        if init is not None:
+            import_weights(model, init)
+        if self.cfg.uses_imitation:
+            if not self.resume:  # a fresh stage: forget any earlier imitation in this folder
+                for f in (dagger_file, sdir / IMITATION_CSV, sdir / IMITATION_EPISODES_CSV):
+                    f.unlink(missing_ok=True)
+            self.log(f"{stage.name}: imitation warm-up ({stage.trainee})")
+            rep = run_dagger(
+                model,
+                env,
+                self.cfg.imitation,
+                seed,
+                self.log,
+                self.should_stop,
+                state_file=dagger_file,
+                on_episode=CsvLog(sdir / IMITATION_EPISODES_CSV, EPISODE_COLUMNS).episode(
+                    stage.name
+                ),
+                on_iteration=CsvLog(sdir / IMITATION_CSV, IMITATION_COLUMNS).row,
+            )
+            state["imitation"] = rep.__dict__
+            if rep.interrupted:
+                self.log(
+                    f"{stage.name}: imitation interrupted at {rep.env_steps} env steps; "
+                    "saved, use --resume"
+                )
+                return None
+        save_atomic(model, imitation_zip)
+        self._save_state(sdir, state)
+        dagger_file.unlink(missing_ok=True)  # imitation.zip now holds its result
+        return model
 
     def _ppo(
         self,
@@ -221,13 +262,19 @@ class CurriculumRunner:
 
         def evaluate(steps: int) -> bool:
             cand = save_policy(sdir / "candidate.npz", export_weights(model, act))
+            state["pending_eval_steps"] = steps  # redone on resume if a stop cuts it short
             res = evaluator.evaluate(
                 stage.eval_scenario,
                 {stage.trainee: cand, **partners},
                 stage.trainee,
                 stage.eval_laps,
-                self.cfg.seed + 7,
+                EVAL_SEED_OFFSET + self.cfg.seed,
+                should_stop=self.should_stop,
             )
+            if res is None:
+                self.log(f"  eval at {steps} steps stopped; it is redone on --resume")
+                return False
+            state.pop("pending_eval_steps", None)
             new = not evals_csv.exists()
             with evals_csv.open("a", newline="") as fh:
                 w = csv.writer(fh)
@@ -264,9 +311,14 @@ class CurriculumRunner:
             )
             return steps >= stage.min_ppo_steps and res["crash_free"] >= stage.promote_crash_free
 
+        promoted = False
         if "best" not in state and model.num_timesteps == 0:
             evaluate(0)  # what imitation alone achieved
-        remaining = max(0, stage.ppo_steps - model.num_timesteps)
+        elif state.get("pending_eval_steps") == model.num_timesteps:
+            promoted = evaluate(model.num_timesteps)  # the one a stop cut short
+        if self.should_stop():
+            return StageOutcome(None, True)
+        remaining = 0 if promoted else max(0, stage.ppo_steps - model.num_timesteps)
         bar = tqdm(
             total=stage.ppo_steps,
             initial=model.num_timesteps,
@@ -296,11 +348,15 @@ class CurriculumRunner:
                 f"{stage.name}: interrupted at {model.num_timesteps} steps; saved, use --resume"
             )
             return StageOutcome(None, True)
-        if not cb.promoted and state.get("last_eval_steps") != model.num_timesteps:
+        promoted = promoted or cb.promoted
+        if not promoted and state.get("last_eval_steps") != model.num_timesteps:
             evaluate(model.num_timesteps)
+            if self.should_stop():
+                save_atomic(model, sdir / "checkpoint.zip")
+                return StageOutcome(None, True)
         save_atomic(model, sdir / "final.zip")
         shutil.copyfile(sdir / "best.npz", sdir / "policy.npz")
-        state["promoted"] = cb.promoted
+        state["promoted"] = promoted
         return StageOutcome(None, False)
 
     # -- state and manifests ---------------------------------------------------------------
@@ -337,6 +393,13 @@ class CurriculumRunner:
                 "imitation": int(imitation.get("env_steps", 0)),
                 "ppo": int(state.get("ppo_steps", 0)),
                 "total": int(imitation.get("env_steps", 0)) + int(state.get("ppo_steps", 0)),
+            },
+            "mode": self.cfg.mode,
+            "selection": {  # what picked these weights (never the test layouts)
+                "scenario": _shown(stage.eval_scenario),
+                "layouts": selection_set(load_scenario(stage.eval_scenario)),
+                "races": stage.eval_laps,
+                "seed": EVAL_SEED_OFFSET + self.cfg.seed,
             },
             "promoted": bool(state.get("promoted", False)),
             "wall_time_s": round(float(state.get("wall_s_before", 0.0)), 1),

@@ -9,8 +9,12 @@ has one.
 from __future__ import annotations
 
 import multiprocessing as mp
-from concurrent.futures import ProcessPoolExecutor
+import signal
+import traceback
+from collections.abc import Callable
 from dataclasses import replace
+from multiprocessing.connection import Connection
+from multiprocessing.process import BaseProcess
 from pathlib import Path
 from types import MappingProxyType
 from typing import Any
@@ -30,6 +34,28 @@ def with_policies(cfg: ScenarioConfig, policies: dict[str, Path]) -> ScenarioCon
             )
         vehicles.append(v)
     return replace(cfg, vehicles=tuple(vehicles))
+
+
+def selection_set(cfg: ScenarioConfig) -> str:
+    """Which obstacle layouts an evaluation scenario races on: 'validation', 'heldout'
+    (the test set), 'train', 'any' (drawn freely), or 'fixed' / 'none'."""
+    obs = cfg.obstacles
+    return obs.layout_set if obs.mode == "random" else obs.mode
+
+
+def check_selection(cfg: ScenarioConfig, file: str, field: str) -> None:
+    """ConfigError unless weights picked on `cfg` are picked apart from the test layouts:
+    random layouts must come from the validation set (fixed or no boxes are allowed)."""
+    chosen = selection_set(cfg)
+    if chosen in ("heldout", "any", "train"):
+        from cosim.errors import ConfigError
+
+        raise ConfigError(
+            file,
+            field,
+            f"{cfg.name} races on layout_set '{chosen}'; weights must be selected on the "
+            "validation layouts (e.g. scenarios/validation/stage1_val.toml)",
+        )
 
 
 def evaluate_policies(
@@ -54,29 +80,91 @@ def evaluate_policies(
     }
 
 
+def _worker(conn: Connection) -> None:
+    """Evaluation worker loop: one job (argument tuple) in, ("ok" | "error", value) out.
+
+    It ignores SIGINT: Ctrl-C reaches the whole process group, and the trainer decides
+    when to stop (it terminates this worker if an evaluation is under way)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    while True:
+        job = conn.recv()
+        if job is None:
+            return
+        try:
+            conn.send(("ok", evaluate_policies(*job)))
+        except Exception:  # the trainer re-raises it with the traceback
+            conn.send(("error", traceback.format_exc()))
+
+
 class Evaluator:
-    """A one-worker process pool for evaluations; use as a context manager."""
+    """One spawned worker process for evaluations; use as a context manager.
+
+    An evaluation waits for its result while polling `should_stop`; when a stop is
+    requested the worker is terminated at once (a new one starts for the next
+    evaluation), so Ctrl-C or SIGTERM is honoured within a fraction of a second even in
+    the middle of a long evaluation."""
+
+    POLL_S = 0.2
 
     def __init__(self) -> None:
-        self._pool = ProcessPoolExecutor(max_workers=1, mp_context=mp.get_context("spawn"))
+        self._proc: BaseProcess | None = None
+        self._conn: Connection | None = None
+
+    def _start(self) -> None:
+        ctx = mp.get_context("spawn")
+        parent, child = ctx.Pipe()
+        self._proc = ctx.Process(target=_worker, args=(child,), daemon=True)
+        self._proc.start()
+        child.close()
+        self._conn = parent
 
     def evaluate(
-        self, scenario: Path, policies: dict[str, Path], trainee: str, laps: int, seed: int
-    ) -> dict[str, Any]:
-        """Run an evaluation in the worker and wait for it."""
-        fut = self._pool.submit(
-            evaluate_policies,
-            str(scenario),
-            {k: str(v) for k, v in policies.items()},
-            trainee,
-            laps,
-            seed,
-        )
-        return fut.result()
+        self,
+        scenario: Path,
+        policies: dict[str, Path],
+        trainee: str,
+        laps: int,
+        seed: int,
+        should_stop: Callable[[], bool] = lambda: False,
+    ) -> dict[str, Any] | None:
+        """Run an evaluation in the worker and wait for it; None if stopped meanwhile."""
+        if self._proc is None or not self._proc.is_alive():
+            self._start()
+        job = (str(scenario), {k: str(v) for k, v in policies.items()}, trainee, laps, seed)
+        self._conn.send(job)
+        while not self._conn.poll(self.POLL_S):
+            if should_stop():
+                self._kill()
+                return None
+            if not self._proc.is_alive():
+                code = self._proc.exitcode
+                self._kill()
+                raise RuntimeError(f"evaluation worker died (exit code {code})")
+        status, value = self._conn.recv()
+        if status != "ok":
+            raise RuntimeError(f"evaluation failed in the worker:\n{value}")
+        return value
+
+    def _kill(self) -> None:
+        if self._proc is not None:
+            self._proc.terminate()
+            self._proc.join(timeout=5)
+            if self._proc.is_alive():
+                self._proc.kill()
+                self._proc.join()
+        if self._conn is not None:
+            self._conn.close()
+        self._proc = self._conn = None
 
     def close(self) -> None:
-        """Stop the worker."""
-        self._pool.shutdown(wait=True, cancel_futures=True)
+        """Stop the worker (politely if it is idle)."""
+        if self._proc is not None and self._proc.is_alive() and self._conn is not None:
+            try:
+                self._conn.send(None)
+                self._proc.join(timeout=5)
+            except (OSError, BrokenPipeError):
+                pass
+        self._kill()
 
     def __enter__(self) -> Evaluator:
         return self

@@ -175,11 +175,18 @@ class ObstacleConfig:
     )
     min_gap_m: float = spec(30.0, doc="random mode: least distance between boxes", unit="m", ge=0)
     lanes: Literal["any", "right", "left"] = spec("any", doc="random mode: lanes boxes may block")
-    layout_set: Literal["train", "heldout", "any"] = spec(
-        "any", doc="random mode: draw from the training layouts, the held-out ones, or any"
+    layout_set: Literal["train", "validation", "heldout", "any"] = spec(
+        "any",
+        doc="random mode: draw from the training layouts, the validation ones (model "
+        "selection), the held-out ones (tests), or any; the three sets are disjoint",
     )
     heldout_layouts: int = spec(
         50, doc="size of the fixed held-out layout set (never used with layout_set='train')", ge=1
+    )
+    validation_layouts: int = spec(
+        50,
+        doc="size of the fixed validation layout set (drawn apart from the held-out one)",
+        ge=1,
     )
     placements: tuple[ObstaclePlacement, ...] = spec((), doc="fixed mode: the boxes")
 

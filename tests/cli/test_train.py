@@ -68,7 +68,9 @@ def test_every_stage_runs_from_the_previous_weights(trained: Path) -> None:
         assert m["steps"]["ppo"] >= 128 and m["steps"]["imitation"] > 0 and m["wall_time_s"] > 0
         known = len(m["commit"]) == 40 and m["commit_dirty"] in (True, False)
         assert known or m["commit"] == "unknown"
-        assert m["eval_scenario"] == f"scenarios/{stage.eval_scenario.name}"  # repo-relative
+        shown = str(stage.eval_scenario.resolve().relative_to(REPO))  # repo-relative
+        assert m["eval_scenario"] == shown and shown.startswith("scenarios/validation/")
+        assert m["selection"]["layouts"] == "validation" and m["mode"] == "imitation_ppo"
         assert set(m["partners"]) == set(stage.partners)
         for vehicle, source in stage.partners.items():  # the frozen partner: an earlier stage
             assert m["partners"][vehicle] == str(trained / source / "policy.npz")

@@ -79,7 +79,8 @@ def test_every_shipped_scenario_loads(path: Path) -> None:
     assert cfg.physics.top_speed_kmh == 40.0 and cfg.physics.max_steer_deg == 25.0
     assert cfg.sensors.range_m == 50.0
     assert cfg.rewards.hit_vehicle == -20.0 and cfg.rewards.hit_border == -10.0
-    assert cfg.obstacles.layout_set in ("heldout", "train") and cfg.start.s_jitter_m == 20.0
+    assert cfg.obstacles.layout_set in ("heldout", "validation", "train")
+    assert cfg.start.s_jitter_m == 20.0
     assert all(has_driver(v.driver) for v in cfg.vehicles)
     assert len(set(cfg.vehicle_names)) == len(cfg.vehicles) >= 1
 
