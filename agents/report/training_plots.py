@@ -214,6 +214,8 @@ def _imitation_span(ax, cur: StageCurves) -> None:
     if cur.imitation_steps > 0:
         ax.axvspan(0, cur.imitation_steps, color="#f2e6c9", alpha=0.6, lw=0, label="imitation")
         note = f"imitation: {cur.imitation_steps / 1e3:g}k steps ({cur.imitation_source})"
+        if not len(cur.imitation_x):
+            note += "\nits episodes were not logged"
         ax.text(0.02, 0.97, note, transform=ax.transAxes, va="top", fontsize=7)
     if len(cur.imitation_x):
         ax.plot(cur.imitation_x, cur.imitation_reward, ".", color="#d9a441", ms=2)

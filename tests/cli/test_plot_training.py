@@ -8,7 +8,14 @@ import numpy as np
 import pytest
 
 from agents.cli import main
-from agents.report.training_plots import read_stage, rolling_mean, stage_folders, term_bins
+from agents.report.training_plots import (
+    imitation_steps,
+    read_stage,
+    rolling_mean,
+    stage_folders,
+    term_bins,
+    x_label,
+)
 from cosim.rewards import TERMS
 
 PNG = b"\x89PNG\r\n\x1a\n"
@@ -112,3 +119,56 @@ def test_plot_training_bad_input(tmp_path: Path, capsys, case: str, needle: str)
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and err.startswith("coopdrive: error:") and needle in err
     assert not list(tmp_path.rglob("*.png")) and not list(tmp_path.rglob("*.pdf"))
+
+
+def test_x_axis_counts_imitation_steps_and_marks_the_kept_weights(tmp_path: Path) -> None:
+    d = write_stage(tmp_path, "stage1", [100, 200], [1.0, 2.0], [-1.0, -1.0])
+    (d / "imitation.csv").write_text(
+        "iteration,env_steps,expert_share,samples,loss,own_episodes,clean_share\n"
+        "1,600,1.0,600,0.1,0,0.0\n2,1200,0.0,1200,0.05,3,0.33\n"
+    )
+    head = "stage,timesteps,reward,length,status,crashes," + ",".join(TERMS)
+    zeros = ",".join("0" for _ in TERMS)
+    (d / "imitation_episodes.csv").write_text(
+        f"{head}\nstage1,900,5.0,10,crashed,1,{zeros}\nstage1,300,4.0,10,crashed,1,{zeros}\n"
+    )
+    (d / "manifest.json").write_text(
+        '{"steps": {"imitation": 1200, "ppo": 200}, "evaluation": {"timesteps": 100, '
+        '"crash_free": 0.9}}'
+    )
+    cur = read_stage(d)
+    assert (cur.imitation_steps, cur.imitation_source) == (1200, "imitation.csv")
+    np.testing.assert_array_equal(cur.timesteps, [1300, 1400])  # imitation, then PPO
+    np.testing.assert_array_equal(cur.eval_steps, [1200, 1400])  # eval at PPO 0 = imitation end
+    np.testing.assert_array_equal(cur.imitation_x, [300, 900])
+    assert cur.shipped_x == 1300 and cur.shipped_crash_free == 0.9
+    assert x_label(cur).startswith("env steps from stage start")
+    assert main(["plot-training", str(tmp_path)]) == 0
+
+
+def test_logs_without_imitation_counts_are_said_so(tmp_path: Path) -> None:
+    old = write_stage(tmp_path, "stage1", [100, 200], [1.0, 2.0], [-1.0, -1.0])
+    cur = read_stage(old)
+    assert cur.imitation_steps is None and cur.offset == 0 and cur.shipped_x is None
+    np.testing.assert_array_equal(cur.timesteps, [100, 200])
+    assert "not recorded" in x_label(cur)
+    (old / "manifest.json").write_text('{"steps": {"imitation": 5000, "ppo": 200}}')
+    assert imitation_steps(old) == (5000, "manifest.json")
+    (old / "manifest.json").unlink()
+    (old / "state.json").write_text('{"wall_s_before": 3.0}')  # pure PPO: no warm-up ran
+    assert imitation_steps(old) == (0, "state.json")
+    assert main(["plot-training", str(tmp_path)]) == 0
+
+
+def test_shipped_models_put_their_imitation_first() -> None:
+    import json
+
+    from conftest import REPO
+
+    sdir = REPO / "agents" / "models" / "stage1"
+    m = json.loads((sdir / "manifest.json").read_text())
+    cur = read_stage(sdir)
+    assert cur.imitation_steps == m["steps"]["imitation"] > 0
+    assert cur.imitation_source == "manifest.json" and len(cur.imitation_x) == 0
+    assert cur.shipped_x == m["steps"]["imitation"] + m["evaluation"]["timesteps"]
+    assert cur.timesteps.min() >= cur.imitation_steps
