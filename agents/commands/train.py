@@ -28,7 +28,8 @@ class _StopFlag:
 
 def ship(out: Path, names: list[str]) -> list[Path]:
     """Copy the stages' policy.npz, manifest.json and training logs (episodes.csv,
-    evals.csv: the training curves) into agents/models/<stage>/."""
+    evals.csv and, when present, the imitation logs: the training curves) into
+    agents/models/<stage>/."""
     from agents.policy_io import MODELS_DIR
 
     shipped = []
@@ -38,6 +39,9 @@ def ship(out: Path, names: list[str]) -> list[Path]:
         dst.mkdir(parents=True, exist_ok=True)
         for f in ("policy.npz", "manifest.json", "episodes.csv", "evals.csv"):
             shutil.copyfile(src / f, dst / f)
+        for f in ("imitation.csv", "imitation_episodes.csv"):  # the curves' imitation part
+            if (src / f).exists():
+                shutil.copyfile(src / f, dst / f)
         shipped.append(dst)
     return shipped
 
