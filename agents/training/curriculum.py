@@ -317,6 +317,8 @@ class CurriculumRunner:
         elif state.get("pending_eval_steps") == model.num_timesteps:
             promoted = evaluate(model.num_timesteps)  # the one a stop cut short
         if self.should_stop():
+            save_atomic(model, sdir / "checkpoint.zip")
+            self.log(f"{stage.name}: stopped at {model.num_timesteps} PPO steps; saved")
             return StageOutcome(None, True)
         remaining = 0 if promoted else max(0, stage.ppo_steps - model.num_timesteps)
         bar = tqdm(

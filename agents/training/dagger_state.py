@@ -35,6 +35,7 @@ class DaggerProgress:
     best_crash_free: float | None = None
     rng_state: dict = field(default_factory=dict)
     resumed: int = 0  # how many times this run was continued
+    wall_s: float = 0.0  # wall time spent before the last save
 
 
 @dataclass

@@ -93,8 +93,9 @@ class _Dagger:
         """All data gathered so far (finished iterations, then the current one)."""
         return np.concatenate([self.x0, *self.xs]), np.concatenate([self.y0, *self.ys])
 
-    def snapshot(self) -> DaggerSnapshot:
+    def snapshot(self, wall_s: float) -> DaggerSnapshot:
         self.p.rng_state = self.rng.bit_generator.state
+        self.p.wall_s = wall_s
         x, y = self.data()
         return DaggerSnapshot(
             self.p,
@@ -223,14 +224,14 @@ def run_dagger(
             f"  imitation resumed at iteration {run.p.iteration} ({run.p.phase}, step "
             f"{run.p.step_in_iteration}/{cfg.steps_per_iteration}, {run.p.env_steps} env steps)"
         )
-    t0 = time.perf_counter()
-    crash_free = 0.0
     p = run.p
+    t0 = time.perf_counter() - p.wall_s  # wall time counts the runs before a resume too
+    crash_free = 0.0
     while p.iteration <= cfg.iterations:
         ok = (p.phase == "fit" or run.collect(stop, on_episode)) and run.fit(stop)
         if not ok:
             if state_file is not None:
-                save_snapshot(state_file, run.snapshot())
+                save_snapshot(state_file, run.snapshot(time.perf_counter() - t0))
             log(f"  imitation stopped in iteration {p.iteration} ({p.phase}); state saved")
             return ImitationReport(
                 p.iteration, p.env_steps, len(run.x0), p.loss, crash_free,
@@ -257,8 +258,8 @@ def run_dagger(
         p.phase, p.step_in_iteration, p.episodes, p.clean = "collect", 0, 0, 0
         if done:
             break
-        if state_file is not None and p.iteration <= cfg.iterations:
-            save_snapshot(state_file, run.snapshot())  # survives even a kill -9
+        if state_file is not None and p.iteration <= cfg.iterations:  # survives a kill -9
+            save_snapshot(state_file, run.snapshot(time.perf_counter() - t0))
         if stop():
             log(f"  imitation stopped after iteration {p.iteration - 1}; state saved")
             return ImitationReport(

@@ -83,15 +83,14 @@ def test_shipped_curricula_select_weights_on_validation_layouts(path) -> None:
 
 
 def test_selection_on_the_test_layouts_is_refused(tmp_path, capfd) -> None:
-    text = CURRICULA[0].read_text().replace(
-        'eval_scenario = "validation/stage2_val.toml"', 'eval_scenario = "stage2_red_solo.toml"'
-    )
-    bad = REPO / "scenarios" / f".tmp_selection_{tmp_path.name}.toml"  # beside its scenarios
+    scen = REPO / "scenarios"
+    text = CURRICULA[0].read_text()
+    text = text.replace('eval_scenario = "validation/stage2_val.toml"', 'eval_scenario = "X"')
+    text = text.replace('scenario = "', f'scenario = "{scen}/')
+    text = text.replace(f'"{scen}/X"', f'"{scen}/stage2_red_solo.toml"')  # a test scenario
+    bad = tmp_path / "bad.toml"
     bad.write_text(text)
-    try:
-        assert main(["train", str(bad), "--out", str(tmp_path / "o")]) == 2
-    finally:
-        bad.unlink()
+    assert main(["train", str(bad), "--out", str(tmp_path / "o")]) == 2
     err = capfd.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "[stages[1]].eval_scenario" in err[0] and "heldout" in err[0]
     assert not (tmp_path / "o").exists()
