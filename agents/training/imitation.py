@@ -260,7 +260,7 @@ def run_dagger(
             break
         if state_file is not None and p.iteration <= cfg.iterations:  # survives a kill -9
             save_snapshot(state_file, run.snapshot(time.perf_counter() - t0))
-        if stop():
+        if p.iteration <= cfg.iterations and stop():  # after the last one: done, not stopped
             log(f"  imitation stopped after iteration {p.iteration - 1}; state saved")
             return ImitationReport(
                 p.iteration - 1, p.env_steps, len(run.x0), p.loss, crash_free,

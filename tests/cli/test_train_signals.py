@@ -164,3 +164,46 @@ def test_a_stop_ends_a_running_evaluation_at_once() -> None:
         )
         assert res is None and ev._proc is None  # the worker was terminated
     assert time.monotonic() - t0 < 10  # 20 full laps would take far longer
+
+
+def _dagger(folder: Path, state_file: Path | None, stop_at_call: int | None):
+    """Run the tiny curriculum's DAgger (seeded); stop at the n-th stop() check if given.
+    Returns (actor weights, report)."""
+    from agents.training.config import load_curriculum
+    from agents.training.imitation import run_dagger
+    from agents.training.model import export_weights, make_model
+    from agents.vec_env import BatchedVecEnv
+    from cosim.scenario.loader import load_scenario
+
+    cfg = load_curriculum(tiny_curriculum(folder, stages=1))
+    st = cfg.stages[0]
+    calls = {"n": 0}
+
+    def stop() -> bool:
+        calls["n"] += 1
+        return stop_at_call is not None and calls["n"] >= stop_at_call
+
+    env = BatchedVecEnv(load_scenario(st.scenario), cfg.n_worlds, st.trainee, seed=5)
+    try:
+        model = make_model(env, cfg.ppo, 5, None)
+        rep = run_dagger(model, env, cfg.imitation, 5, lambda m: None, stop, state_file=state_file)
+        return [w for w, _ in export_weights(model, cfg.ppo.activation).pi], rep
+    finally:
+        env.close()
+
+
+def test_a_stop_in_the_last_fit_resumes_to_the_uninterrupted_weights(tmp_path: Path) -> None:
+    """2 iterations of 30 steps on 4 worlds: stop() is asked once per env step, once per
+    minibatch (one of 1024 per epoch, 4 epochs) and once after iteration 1; call
+    30 + 4 + 1 + 30 + 2 falls in the fit of iteration 2."""
+    plain, rep = _dagger(tmp_path / "a", None, None)
+    assert not rep.interrupted and rep.env_steps == 2 * 30 * 4
+    state = tmp_path / "imitation_state.pt"
+    undone, cut = _dagger(tmp_path / "b", state, 30 + 4 + 1 + 30 + 2)
+    assert cut.interrupted  # the unfinished fit was undone: not yet the final weights
+    assert not all(np.array_equal(x, y) for x, y in zip(plain, undone, strict=True))
+    saved = load_snapshot(state).progress
+    assert (saved.iteration, saved.phase, saved.env_steps) == (2, "fit", 240)
+    resumed, rep = _dagger(tmp_path / "c", state, None)
+    assert not rep.interrupted and rep.env_steps == 240
+    assert all(np.array_equal(x, y) for x, y in zip(plain, resumed, strict=True))
