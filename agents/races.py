@@ -21,6 +21,7 @@ import numpy as np
 
 from cosim import dynamics
 from cosim.scenario.schema import ScenarioConfig
+from cosim.sumo_outputs import output_args
 from cosim.world import FINISHED, STATUS_NAMES, WorldBatch
 
 
@@ -211,6 +212,20 @@ def with_participant(cfg: ScenarioConfig, number: int, preset: str) -> ScenarioC
     return replace(cfg, vehicles=vehicles)
 
 
+def _on_drawn_course(world: WorldBatch, cfg: ScenarioConfig, seed: int, gui: bool) -> WorldBatch:
+    """With ``[track] generator`` ``draw = "episode"``: the world on race `seed`'s course."""
+    from cosim.courses import episode_course_seed, is_distribution, with_course
+
+    g = cfg.track.generator
+    if not is_distribution(cfg) or g is None or g.draw != "episode":
+        return world
+    drawn = with_course(cfg, episode_course_seed(cfg, np.random.default_rng(seed)))
+    if drawn.track.net == world.cfg.track.net:
+        return world
+    world.close()
+    return WorldBatch(drawn, 1, agents=(), gui=gui)
+
+
 def run_races(
     cfg: ScenarioConfig,
     laps: int,
@@ -218,6 +233,7 @@ def run_races(
     *,
     gui: bool = False,
     fcd_dir: Path | None = None,
+    outputs_dir: Path | None = None,
     on_race: Callable[[RaceResult], None] | None = None,
     record: bool = True,
     record_rays: bool = False,
@@ -226,7 +242,8 @@ def run_races(
     """Run the races of `cfg` in this process (one SUMO at a time), in order.
 
     Without a population: `laps` races. With one: `laps` races per participant, race
-    numbers running on across participants. `fcd_dir` gets SUMO's --fcd-output per race.
+    numbers running on across participants. `fcd_dir` gets SUMO's --fcd-output per race,
+    `outputs_dir` the scenario's ``[sumo] outputs`` (`cosim.sumo_outputs`).
     `on_step(world)` is called after every step of every race (see `run_race`).
     """
     groups: list[tuple[ScenarioConfig, int, str]] = [(cfg, 0, "")]
@@ -239,9 +256,14 @@ def run_races(
         try:
             for k in range(laps):
                 i = g * laps + k
+                world = _on_drawn_course(world, gcfg, seeds[i], gui)
                 if fcd_dir is not None:
                     fcd_dir.mkdir(parents=True, exist_ok=True)
                     world.sumo.fcd_output = fcd_dir / f"race_{i + 1:04d}.fcd.xml"
+                if outputs_dir is not None and gcfg.sumo.outputs:
+                    outputs_dir.mkdir(parents=True, exist_ok=True)
+                    extra = output_args(gcfg.sumo, outputs_dir, i + 1)
+                    world.sumo.extra_args = (*world.sumo.base_args, *extra)
                 res = run_race(
                     world, i, seeds[i], record=record, record_rays=record_rays, on_step=on_step
                 )

@@ -33,13 +33,14 @@ from cosim.errors import ConfigError, NetworkError
 from cosim.observation import ObservationLayout, build_observations, fill_own_payload
 from cosim.scenario.schema import ScenarioConfig
 from cosim.sensors import DEFAULT_RAY_ANGLES_DEG
+from cosim.sumo_outputs import sumo_option_args
 from cosim.sumo_sync import SumoSync
 from cosim.sumo_types import validate_network
 from cosim.track import Track, load_track
 from cosim.traffic import TrafficManager
 from cosim.v2v import V2VChannel
 from cosim.vehicle import vehicle_params
-from cosim.world_checks import check_driver_options, check_track_fit
+from cosim.world_checks import check_driver_options, check_track_fit, obstacle_slots
 from cosim.world_episodes import (  # noqa: F401 (OUT, STATUS_NAMES: part of this module's API)
     FINISHED,
     OUT,
@@ -116,7 +117,8 @@ class WorldBatch(EpisodeMixin):
         except (NetworkError, ValueError) as err:
             raise ConfigError(self.file, "[track].route", str(err)) from None
         self.params = vehicle_params(cfg.physics)
-        check_track_fit(cfg, self.track, self.params, self.file)
+        self.obstacle_slots = obstacle_slots(cfg, self.track, self.params)
+        check_track_fit(cfg, self.track, self.params, self.file, self.obstacle_slots)
         if agents is None:
             agents = [v.name for v in cfg.vehicles if v.driver == AGENT]
         unknown = [a for a in agents if a not in self.names]
@@ -148,6 +150,7 @@ class WorldBatch(EpisodeMixin):
             top_speed_mps=self.params.top_speed_mps,
             gui=gui,
             fcd_output=fcd_output,
+            extra_args=sumo_option_args(cfg.sumo, gui),
         )
         self.traffic = TrafficManager(cfg.traffic, self.sumo, self.track, self.dt_s)
         n = self.N

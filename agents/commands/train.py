@@ -29,8 +29,10 @@ class _StopFlag:
 def ship(out: Path, names: list[str]) -> list[Path]:
     """Copy the stages' policy.npz, manifest.json and training logs (episodes.csv,
     evals.csv and, when present, the imitation logs: the training curves) into
-    agents/models/<stage>/."""
-    from agents.policy_io import MODELS_DIR
+    agents/models/<stage>/, and write the policy as an SB3 zip beside them (policy.zip,
+    for PPO.load)."""
+    from agents.policy_formats import save_sb3
+    from agents.policy_io import MODELS_DIR, load_policy
 
     shipped = []
     for name in names:
@@ -42,8 +44,22 @@ def ship(out: Path, names: list[str]) -> list[Path]:
         for f in ("imitation.csv", "imitation_episodes.csv"):  # the curves' imitation part
             if (src / f).exists():
                 shutil.copyfile(src / f, dst / f)
+        save_sb3(load_policy(dst / "policy.npz"), dst / "policy.zip", {"model": name})
         shipped.append(dst)
     return shipped
+
+
+def check_can_ship() -> None:
+    """ConfigError unless agents/models/ lies in a source checkout (never site-packages)."""
+    from agents.policy_io import MODELS_DIR
+    from cosim.catalog import is_source_checkout
+
+    if not is_source_checkout(MODELS_DIR):
+        raise ConfigError(
+            "command line", "--ship", f"writes into a source checkout's agents/models/, and "
+            f"{MODELS_DIR} is an installed package; train without --ship and pass the "
+            "policy file as model_path"
+        )  # fmt: skip
 
 
 def train_command(args: argparse.Namespace) -> int:
@@ -54,6 +70,8 @@ def train_command(args: argparse.Namespace) -> int:
     from cosim.scenario.loader import load_scenario
 
     cfg = load_curriculum(args.curriculum)
+    if args.ship:
+        check_can_ship()
     n = len(cfg.stages)
     if not 1 <= args.stage <= n:
         raise ConfigError("command line", "--stage", f"must be 1..{n}, got {args.stage}")

@@ -22,7 +22,14 @@ from typing import Any
 from tqdm import tqdm
 
 from agents.policy_io import PolicyWeights, load_policy, save_policy
-from agents.training.callbacks import EPISODE_COLUMNS, CsvLog, StageCallback, save_atomic
+from agents.provenance import provenance, relative_path
+from agents.training.callbacks import (
+    EPISODE_COLUMNS,
+    CsvLog,
+    StageCallback,
+    log_evaluation,
+    save_atomic,
+)
 from agents.training.config import CurriculumConfig, StageConfig
 from agents.training.evaluation import Evaluator, selection_set, with_policies
 from agents.training.imitation import run_dagger
@@ -87,12 +94,13 @@ def git_dirty() -> bool | None:
 
 
 def _shown(path: Path | str) -> str:
-    """A path for the manifest: relative to the repository root when inside it."""
+    """A path for the manifest: relative to the repository root when inside it, else the
+    bundled name or the bare file name (never a machine's absolute path)."""
     p = Path(path).resolve()
     try:
-        return str(p.relative_to(REPO_ROOT))
+        return p.relative_to(REPO_ROOT).as_posix()
     except ValueError:
-        return str(p)
+        return p.name
 
 
 @dataclass
@@ -292,6 +300,7 @@ class CurriculumRunner:
                     ]
                 )
             state["last_eval_steps"] = steps
+            log_evaluation(model, res)
             best = state.get("best")
             better = (
                 best is None
@@ -389,7 +398,7 @@ class CurriculumRunner:
             "scenario": _shown(stage.scenario),
             "eval_scenario": _shown(stage.eval_scenario),
             "trainee": stage.trainee,
-            "partners": {k: str(v) for k, v in partners.items()},
+            "partners": {k: relative_path(v, sdir) for k, v in partners.items()},
             "seed": self.cfg.seed,
             "steps": {
                 "imitation": int(imitation.get("env_steps", 0)),
@@ -407,6 +416,7 @@ class CurriculumRunner:
             "wall_time_s": round(float(state.get("wall_s_before", 0.0)), 1),
             "commit": git_commit(),
             "commit_dirty": git_dirty(),
+            "provenance": provenance(stage.scenario),
             "evaluation": state.get("best"),
             "imitation": imitation,
             "ppo": {k: getattr(self.cfg.ppo, k) for k in self.cfg.ppo.__dataclass_fields__},

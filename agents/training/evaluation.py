@@ -44,12 +44,21 @@ def selection_set(cfg: ScenarioConfig) -> str:
 
 
 def check_selection(cfg: ScenarioConfig, file: str, field: str) -> None:
-    """ConfigError unless weights picked on `cfg` are picked apart from the test layouts:
-    random layouts must come from the validation set (fixed or no boxes are allowed)."""
+    """ConfigError unless weights picked on `cfg` are picked apart from the test sets:
+    random layouts must come from the validation set (fixed or no boxes are allowed) and
+    courses never from the track zoo's test set."""
+    from cosim.errors import ConfigError
+
+    gen = cfg.track.generator
+    if gen is not None and gen.zoo == "test":
+        raise ConfigError(
+            file,
+            field,
+            f"{cfg.name} draws courses from the track zoo's test set; weights must never be "
+            "selected on test courses",
+        )
     chosen = selection_set(cfg)
     if chosen in ("heldout", "any", "train"):
-        from cosim.errors import ConfigError
-
         raise ConfigError(
             file,
             field,

@@ -11,6 +11,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+from cosim.catalog import resolve_file
 from cosim.drivers import available_drivers, has_driver
 from cosim.errors import ConfigError
 from cosim.scenario.schema import ScenarioConfig
@@ -62,8 +63,9 @@ def _mark_all(data: dict, origins: dict[str, str], shown: str) -> None:
 
 
 def load_scenario(path: str | Path, overrides: Mapping[str, Any] | None = None) -> ScenarioConfig:
-    """Load, merge (`extends`), validate and cross-check one scenario file."""
-    path = Path(path)
+    """Load, merge (`extends`), validate and cross-check one scenario file (a path, or the
+    name of a bundled scenario: `cosim.catalog`)."""
+    path = resolve_file(path)
     shown = str(path)
     origins: dict[str, str] = {}
     data = _load_raw(path.resolve(), shown, 0, origins)
@@ -74,7 +76,20 @@ def load_scenario(path: str | Path, overrides: Mapping[str, Any] | None = None) 
     _cross_check(cfg, ctx)
     from dataclasses import replace
 
-    return replace(cfg, file=path.resolve())
+    cfg = replace(cfg, file=path.resolve())
+    if cfg.track.generator is None:
+        return cfg
+    if cfg.track.net is not None or cfg.track.route:
+        # the file that extends the other one decides; one file must not set both
+        gen_file, net_file = ctx.origin_of("track.generator"), ctx.origin_of("track.net")
+        if net_file == ctx.file and gen_file != ctx.file:
+            return replace(cfg, track=replace(cfg.track, generator=None))
+        if gen_file == net_file or gen_file != ctx.file:
+            raise ctx.fail("track.generator", "give either net + route or a generator, not both")
+        cfg = replace(cfg, track=replace(cfg.track, net=None, route=()))
+    from cosim.courses import resolve_generator
+
+    return resolve_generator(cfg)
 
 
 def _cross_check(cfg: ScenarioConfig, ctx: Context) -> None:
