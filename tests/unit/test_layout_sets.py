@@ -94,3 +94,18 @@ def test_selection_on_the_test_layouts_is_refused(tmp_path, capfd) -> None:
     err = capfd.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "[stages[1]].eval_scenario" in err[0] and "heldout" in err[0]
     assert not (tmp_path / "o").exists()
+
+
+def test_selection_on_zoo_test_courses_is_refused() -> None:
+    from agents.training.evaluation import check_selection
+    from cosim.errors import ConfigError
+    from cosim.scenario.schema import CourseGeneratorConfig
+
+    val = load_scenario(REPO / "scenarios" / "validation" / "stage1_val.toml")
+    check_selection(val, "c.toml", "[stages[0]].eval_scenario")  # validation layouts: fine
+    on_test = replace(val, track=replace(val.track, generator=CourseGeneratorConfig(zoo="test")))
+    with pytest.raises(ConfigError, match="track zoo's test set"):
+        check_selection(on_test, "c.toml", "[stages[0]].eval_scenario")
+    heldout = replace(val, obstacles=replace(val.obstacles, layout_set="heldout"))
+    with pytest.raises(ConfigError, match="layout_set 'heldout'"):
+        check_selection(heldout, "c.toml", "[stages[0]].eval_scenario")
