@@ -13,7 +13,7 @@ from __future__ import annotations
 import importlib.util
 from pathlib import Path
 
-SCENARIO_DIRS = ("", "beyond", "training")  # where `run`/`check`/envs look for names
+SCENARIO_DIRS = ("", "beyond", "training", "validation")  # where `run`/`check`/envs look
 MATRIX_DIRS = ("matrices",)
 CURRICULUM_DIRS = ("", "beyond")
 
