@@ -244,6 +244,12 @@ def _cmd_models(args: argparse.Namespace) -> int:
             f"{m.get('wall_time_s', '?')} s, commit {str(m.get('commit', '?'))[:10]}, "
             f"eval {crash_free_s} crash-free of {ev.get('laps', '?')} laps, mean lap {lap_s}"
         )
+        sel = m.get("selection")
+        if isinstance(sel, dict):
+            chosen = f"{sel.get('layouts', '?')} layouts of {sel.get('scenario', '?')}"
+        else:  # made before validation layouts existed
+            chosen = f"{m.get('eval_scenario', '?')} (no selection record: the test layouts)"
+        print(f"{'':16s} mode {m.get('mode', 'imitation_ppo')}, weights selected on {chosen}")
         if path.with_name("policy.zip").is_file():
             print(f"{'':16s} files: {path} (.npz), {path.with_name('policy.zip')} (PPO.load)")
     return EXIT_OK

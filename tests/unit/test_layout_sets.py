@@ -109,3 +109,10 @@ def test_selection_on_zoo_test_courses_is_refused() -> None:
     heldout = replace(val, obstacles=replace(val.obstacles, layout_set="heldout"))
     with pytest.raises(ConfigError, match="layout_set 'heldout'"):
         check_selection(heldout, "c.toml", "[stages[0]].eval_scenario")
+
+
+def test_models_say_which_set_selected_the_shipped_weights(capsys) -> None:
+    assert main(["models"]) == 0
+    out = capsys.readouterr().out
+    # the shipped models predate the validation set: said plainly
+    assert "weights selected on scenarios/stage1_blue_solo.toml (no selection record" in out
