@@ -1,22 +1,35 @@
 """The `coopdrive` command line: subcommands in one place, ``main(argv) -> exit status``.
 
-Exit status: 0 success, 2 bad input (scenario, paths, options: one line on stderr, no
-traceback, nothing written), 1 an unexpected failure.
+Exit status: 0 done; 1 a runtime failure (SUMO died, a file could not be written: one
+line saying what failed); 2 bad input (scenario, paths, options: one line on stderr naming
+the file and the field, no traceback, nothing written); 130 interrupted (Ctrl-C / SIGINT:
+the races finished so far are kept, `--resume` continues).
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
+import typing
 from collections.abc import Sequence
 
-from cosim.errors import CoopDriveError
+from cosim.errors import CoopDriveError, one_line
 
-EXIT_OK, EXIT_FAILURE, EXIT_USAGE = 0, 1, 2
+EXIT_OK, EXIT_FAILURE, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with a one-line usage error (the command's --help has the rest)."""
+
+    def error(self, message: str) -> typing.NoReturn:
+        """Print one line and exit 2 (argparse prints the whole usage)."""
+        line = one_line(f"{self.prog}: error: {message} (see {self.prog} --help)", 300)
+        self.exit(EXIT_USAGE, line + "\n")
 
 
 def _parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
+    p = _Parser(
         prog="coopdrive",
         description="SUMO-based co-simulation for cooperative autonomous driving with deep RL. "
         "Each experiment is a scenario file (TOML); the bundled ones run by name "
@@ -39,7 +52,10 @@ def _parser() -> argparse.ArgumentParser:
         help="run the races of a scenario and write per-lap results and a trajectory plot",
         description="Run the races of a scenario: each race starts every vehicle at the start "
         "line and ends when all have finished or the time limit is reached. Prints a per-lap "
-        "table and writes results.csv, results.json and trajectories.png into --out.",
+        "table and writes results.csv, results.json and trajectories.png into --out. Each race "
+        "is stored in OUT/races/ as it ends: after an interruption (exit 130), the same command "
+        "with --resume runs only the rest. Exit status: 0 done, 1 runtime failure (SUMO died, "
+        "I/O), 2 bad input (nothing written), 130 interrupted.",
     )
     run.add_argument(
         "scenario", help="scenario name (e.g. stage4_bidirectional) or file (TOML)"
@@ -57,6 +73,19 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     run.add_argument(
         "--no-record", action="store_true", help="do not write replays/race_NNNN.npz recordings"
+    )
+    again = run.add_mutually_exclusive_group()
+    again.add_argument(
+        "--resume",
+        action="store_true",
+        help="continue the interrupted run in --out: only the races not yet stored there run "
+        "(same results as an uninterrupted run)",
+    )
+    again.add_argument(
+        "--force",
+        action="store_true",
+        help="replace what an earlier run wrote into --out (a non-empty --out is refused "
+        "otherwise)",
     )
     run.set_defaults(func=_cmd_run)
 
@@ -136,6 +165,9 @@ def _parser() -> argparse.ArgumentParser:
     )
     drive.add_argument("--rays", action="store_true", help="draw the vehicles' rays")
     drive.add_argument(
+        "--force", action="store_true", help="replace what an earlier run wrote into --out"
+    )
+    drive.add_argument(
         "--speed", type=float, default=1.0, help="time scale: 0.5 = half speed (default: 1)"
     )
     drive.set_defaults(func=_cmd_drive)
@@ -214,7 +246,12 @@ def _cmd_check(args: argparse.Namespace) -> int:
 
     cfg = load_scenario(args.scenario)
     t = cfg.track
-    track = check_scenario(cfg).track
+    if cfg.population is not None:
+        from agents.commands.run import check_total_races
+
+        laps = cfg.population.laps_per_participant
+        check_total_races(cfg, laps, str(args.scenario), "[population].laps_per_participant")
+    track = check_scenario(cfg, cfg.sumo.gui).track  # [sumo] gui needs a display in `run`
     print(f"{cfg.name}: {cfg.description}")
     print(
         f"  track: {t.net.name}, {track.length_m:.1f} m, {track.n_lanes} lanes, "
@@ -292,11 +329,24 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return int(args.func(args))
     except CoopDriveError as err:
-        print(f"coopdrive: error: {err}", file=sys.stderr)
-        return EXIT_USAGE
+        status = int(getattr(err, "exit_status", EXIT_USAGE))
+        kind = "error" if status == EXIT_USAGE else "failed"
+        print(one_line(f"coopdrive: {kind}: {err}"), file=sys.stderr)
+        return status
     except KeyboardInterrupt:
-        print("coopdrive: interrupted", file=sys.stderr)
-        return 130
+        print("coopdrive: interrupted (exit 130)", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except OSError as err:  # disk full, permissions, a vanished folder
+        print(one_line(f"coopdrive: failed: I/O error: {err}; nothing else was changed"),
+              file=sys.stderr)  # fmt: skip
+        return EXIT_FAILURE
+    except Exception as err:  # a bug: one line (COOPDRIVE_DEBUG=1 shows the traceback)
+        if os.environ.get("COOPDRIVE_DEBUG"):
+            raise
+        print(one_line(f"coopdrive: failed: internal error {type(err).__name__}: {err} "
+                       "(a bug: please report it; COOPDRIVE_DEBUG=1 shows the traceback)"),
+              file=sys.stderr)  # fmt: skip
+        return EXIT_FAILURE
 
 
 if __name__ == "__main__":

@@ -29,6 +29,7 @@ HELDOUT_SEED = 20_240_613  # fixed: the held-out layouts are the same for every 
 VALIDATION_SEED = 20_251_217  # fixed, a separate stream: the validation layouts
 _GRID_M = 1.0  # [m] obstacle positions are multiples of this
 _MAX_TRIES = 2000
+_HELDOUT_BUDGET = 20_000  # draws in all for a held-out set (a second at most)
 LANE_INDEX = {"right": 0, "left": 1}
 
 
@@ -71,17 +72,18 @@ def _key(layout: Layout) -> tuple[tuple[int, int], ...]:
     return tuple(sorted((b.lane, round(b.s_m / _GRID_M)) for b in layout))
 
 
-def _draw_on_slots(
-    cfg: ObstacleConfig, rng: np.random.Generator, file: str, slots: Slots
-) -> Layout:
-    """A layout on `slots`: count..max_count boxes, lanes first, then open positions."""
+def _try_on_slots(
+    cfg: ObstacleConfig, rng: np.random.Generator, max_tries: int, slots: Slots
+) -> tuple[Layout | None, int]:
+    """A layout on `slots` (count..max_count boxes, lanes first, then open positions) in at
+    most `max_tries` tries (None if none fit), and the tries used."""
     lanes = (0, 1) if cfg.lanes == "any" else (LANE_INDEX[cfg.lanes],)
     open_s = {ln: slots.lane_slots(ln) for ln in lanes}
     top = cfg.count if cfg.max_count is None else cfg.max_count
-    for _ in range(_MAX_TRIES):
+    for tries in range(1, max_tries + 1):
         n = int(rng.integers(cfg.count, top + 1))
         if n == 0:
-            return ()
+            return (), tries
         lane = rng.choice(lanes, size=n)
         if any(len(open_s[int(ln)]) == 0 for ln in lane):
             continue
@@ -89,42 +91,61 @@ def _draw_on_slots(
         order = np.argsort(s, kind="stable")
         s, lane = s[order], lane[order]
         if n == 1 or np.min(np.diff(s)) >= cfg.min_gap_m:
-            return tuple(
+            boxes = tuple(
                 ObstacleBox(int(ln), float(si), cfg.length_m, cfg.width_m)
                 for ln, si in zip(lane, s, strict=True)
             )
-    raise ConfigError(
-        file,
-        "[obstacles].min_gap_m",
-        f"cannot place {top} boxes {cfg.min_gap_m:g} m apart on the course "
-        f"({slots.lo_m:.0f}..{slots.hi_m:.0f} m, junctions excluded)",
-    )
+            return boxes, tries
+    return None, max_tries
+
+
+def _try_in_range(
+    cfg: ObstacleConfig, rng: np.random.Generator, max_tries: int
+) -> tuple[Layout | None, int]:
+    """A layout within `s_range_m` in at most `max_tries` tries (None if none fit), and the
+    tries used."""
+    lo, hi = cfg.s_range_m
+    lanes = (0, 1) if cfg.lanes == "any" else (LANE_INDEX[cfg.lanes],)
+    grid = np.arange(np.ceil(lo / _GRID_M), np.floor(hi / _GRID_M) + 1) * _GRID_M
+    if cfg.count == 0:
+        return (), 1
+    for tries in range(1, max_tries + 1):
+        s = np.sort(rng.choice(grid, size=cfg.count, replace=len(grid) < cfg.count))
+        lane = rng.choice(lanes, size=cfg.count)
+        if cfg.count == 1 or np.min(np.diff(s)) >= cfg.min_gap_m:
+            boxes = tuple(
+                ObstacleBox(int(ln), float(si), cfg.length_m, cfg.width_m)
+                for ln, si in zip(lane, s, strict=True)
+            )
+            return boxes, tries
+    return None, max_tries
+
+
+def _try_draw(
+    cfg: ObstacleConfig, rng: np.random.Generator, max_tries: int, slots: Slots | None = None
+) -> tuple[Layout | None, int]:
+    """A layout drawn in at most `max_tries` tries (None if none fit), and the tries used."""
+    if cfg.placement == "course":
+        if slots is None:
+            raise ValueError("placement = 'course' needs the course's Slots")
+        return _try_on_slots(cfg, rng, max_tries, slots)
+    return _try_in_range(cfg, rng, max_tries)
 
 
 def _draw(
     cfg: ObstacleConfig, rng: np.random.Generator, file: str, slots: Slots | None = None
 ) -> Layout:
-    if cfg.placement == "course":
-        if slots is None:
-            raise ValueError("placement = 'course' needs the course's Slots")
-        return _draw_on_slots(cfg, rng, file, slots)
-    lo, hi = cfg.s_range_m
-    lanes = (0, 1) if cfg.lanes == "any" else (LANE_INDEX[cfg.lanes],)
-    slots = np.arange(np.ceil(lo / _GRID_M), np.floor(hi / _GRID_M) + 1) * _GRID_M
-    if cfg.count == 0:
-        return ()
-    for _ in range(_MAX_TRIES):
-        s = np.sort(rng.choice(slots, size=cfg.count, replace=len(slots) < cfg.count))
-        lane = rng.choice(lanes, size=cfg.count)
-        if cfg.count == 1 or np.min(np.diff(s)) >= cfg.min_gap_m:
-            return tuple(
-                ObstacleBox(int(ln), float(si), cfg.length_m, cfg.width_m)
-                for ln, si in zip(lane, s, strict=True)
-            )
+    layout, _ = _try_draw(cfg, rng, _MAX_TRIES, slots)
+    if layout is not None:
+        return layout
+    if cfg.placement == "course" and slots is not None:
+        top = cfg.count if cfg.max_count is None else cfg.max_count
+        where = f"on the course ({slots.lo_m:.0f}..{slots.hi_m:.0f} m, junctions excluded)"
+    else:
+        top, (lo, hi) = cfg.count, cfg.s_range_m
+        where = f"within s_range_m {lo:g}..{hi:g}"
     raise ConfigError(
-        file,
-        "[obstacles].min_gap_m",
-        f"cannot place {cfg.count} boxes {cfg.min_gap_m:g} m apart within s_range_m {lo:g}..{hi:g}",
+        file, "[obstacles].min_gap_m", f"cannot place {top} boxes {cfg.min_gap_m:g} m apart {where}"
     )
 
 
@@ -132,12 +153,25 @@ def _draw(
 def heldout_layouts(
     cfg: ObstacleConfig, file: str = "", slots: Slots | None = None
 ) -> tuple[Layout, ...]:
-    """The fixed held-out layouts of this obstacle configuration (on these slots)."""
+    """The fixed held-out layouts of this obstacle configuration (on these slots).
+
+    Drawing stops after `_HELDOUT_BUDGET` tries in all, so that no setting can keep a
+    run busy for long: then the set is what was found (an error if nothing fits)."""
     rng = np.random.default_rng(HELDOUT_SEED)
     out: list[Layout] = []
     seen: set = set()
+    budget = _HELDOUT_BUDGET
     for _ in range(cfg.heldout_layouts * 20):
-        layout = _draw(cfg, rng, file, slots)
+        if budget <= 0:
+            break
+        if not out:
+            layout = _draw(cfg, rng, file, slots)
+        else:
+            found, used = _try_draw(cfg, rng, min(_MAX_TRIES, budget), slots)
+            budget -= used
+            if found is None:
+                break
+            layout = found
         if _key(layout) not in seen:
             seen.add(_key(layout))
             out.append(layout)
@@ -150,12 +184,19 @@ def heldout_layouts(
 def validation_layouts(
     cfg: ObstacleConfig, file: str = "", slots: Slots | None = None
 ) -> tuple[Layout, ...]:
-    """The fixed validation layouts of this obstacle configuration (none is held out)."""
+    """The fixed validation layouts of this obstacle configuration (none is held out);
+    drawn within the same try budget as the held-out set."""
     rng = np.random.default_rng(VALIDATION_SEED)
     seen = {_key(layout) for layout in heldout_layouts(cfg, file, slots)}
     out: list[Layout] = []
+    budget = _HELDOUT_BUDGET
     for _ in range(cfg.validation_layouts * 20):
-        layout = _draw(cfg, rng, file, slots)
+        if budget <= 0:
+            break
+        layout, used = _try_draw(cfg, rng, min(_MAX_TRIES, budget), slots)
+        budget -= used
+        if layout is None:
+            break
         if _key(layout) not in seen:
             seen.add(_key(layout))
             out.append(layout)

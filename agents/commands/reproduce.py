@@ -18,11 +18,11 @@ import os
 import re
 import subprocess
 import time
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from agents.commands.limits import MAX_LAPS, MAX_WORKERS, check_range
 from cosim.errors import ConfigError
 
 REPO = Path(__file__).resolve().parents[2]
@@ -129,12 +129,9 @@ class Plan:
 
 
 def _read_matrix(path: Path) -> dict[str, Any]:
-    if not path.is_file():
-        raise ConfigError(str(path), "", "file not found")
-    try:
-        doc = tomllib.loads(path.read_text(encoding="utf-8"))
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
-        raise ConfigError(str(path), "", f"not valid TOML: {err}") from None
+    from cosim.scenario.validate import read_toml
+
+    doc = read_toml(path, str(path), "matrix file")  # capped, regular file, UTF-8
     cells = doc.get("cells")
     if not isinstance(cells, list) or not all(isinstance(c, dict) for c in cells):
         raise ConfigError(str(path), "cells", "reproduce needs [[cells]] tables")
@@ -285,9 +282,15 @@ def reproduce_command(args: argparse.Namespace) -> int:
     workers = (os.cpu_count() or 1) if args.workers is None else args.workers
     if workers < 1:
         raise ConfigError("command line", "--workers", f"must be at least 1, got {workers}")
+    check_range("--workers", workers, 1, MAX_WORKERS)
+    if args.races is not None:
+        check_range("--races", args.races, 1, MAX_LAPS)
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise ConfigError("command line", "--out", f"{out} exists and is not a folder")
+    from agents.run_store import check_out_folder
+
+    check_out_folder(out)
     models = parse_models(args.models)
     training = Path(args.training) if args.training else _shipped_training()
     if training is not None:

@@ -87,6 +87,9 @@ def train_command(args: argparse.Namespace) -> int:
             if key == "eval_scenario":
                 check_selection(sc, str(args.curriculum), f"[stages[{i}]].eval_scenario")
     out = Path(args.out) if args.out else Path("runs") / "train" / cfg.name
+    from agents.run_store import check_out_folder
+
+    check_out_folder(out)
     if args.stage > 1:
         prev = out / cfg.stages[args.stage - 2].name / "policy.npz"
         if not prev.exists():

@@ -28,7 +28,13 @@ from gymnasium.envs.registration import EnvSpec
 
 from cosim.courses import episode_course_seed, is_distribution, with_course, world_course_seed
 from cosim.drivers import AGENT
-from cosim.envs.common import action_space, as_config, observation_space, vehicle_info
+from cosim.envs.common import (
+    action_array,
+    action_space,
+    as_config,
+    observation_space,
+    vehicle_info,
+)
 from cosim.envs.registration import ENTRY_POINT, GENERIC_ID
 from cosim.scenario.schema import ScenarioConfig
 from cosim.world import WorldBatch
@@ -132,7 +138,7 @@ class CoopDriveEnv(gym.Env):
                     "process (SubprocVecEnv) or BatchedVecEnv"
                 )
             raise RuntimeError("the episode is over: call reset() first")
-        act = np.asarray(action, dtype=np.float64).reshape(1, 1, 2)
+        act = action_array(action, (2,), f"action of {self.trainee!r}").reshape(1, 1, 2)
         res = self.world.step(act)
         terminated = bool(res.done[0, self.slot])
         truncated = bool(res.truncated[0]) and not terminated

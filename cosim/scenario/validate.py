@@ -18,9 +18,23 @@ from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any, Literal, Union
 
-from cosim.errors import ConfigError
+from cosim.errors import ConfigError, clip
+from cosim.scenario.files import (  # noqa: F401 (read_toml, MAX_*: this module's API too)
+    MAX_FILE_BYTES,
+    MAX_NESTING,
+    file_problem,
+    read_capped,
+    read_toml,
+)
 
 _MISSING = dataclasses.MISSING
+
+# bounds of every number that its field does not bound itself: far beyond any real
+# scenario, small enough that sums over a long run stay finite
+FLOAT_LIMIT = 1e6
+INT_LIMIT = 2**31 - 1
+MAX_ITEMS = 10_000  # entries of an array whose field sets no max_len
+MAX_STR = 1_000  # characters of a string whose field sets no max_len or pattern
 
 
 def spec(
@@ -56,6 +70,15 @@ def spec(
     return dataclasses.field(default=default, metadata=meta)
 
 
+class FieldError(ValueError):
+    """A cross-field check of a config dataclass failed: `field` is wrong, and the file to
+    name is the one that set `blame` (a sibling field that made `field` necessary)."""
+
+    def __init__(self, field: str, problem: str, blame: str | None = None) -> None:
+        super().__init__(f"{field}: {problem}")
+        self.field, self.problem, self.blame = field, problem, blame
+
+
 class Context:
     """Where a value came from: the file to name in errors and the folder for paths."""
 
@@ -76,6 +99,12 @@ class Context:
             probe = shorter
         return self.file
 
+    def base_of(self, path: str) -> Path:
+        """The folder that relative paths in the dotted field `path` are relative to: that
+        of the file that set the field."""
+        origin = self.origin_of(path)
+        return Path(origin).resolve().parent if origin != self.file else self.base_dir
+
     def fail(self, path: str, problem: str, blame: str | None = None) -> ConfigError:
         """Build the error for the dotted `path`, naming the file that set it (`extends`).
 
@@ -89,9 +118,9 @@ def _describe(value: Any) -> str:
     if isinstance(value, bool):
         return f"boolean {str(value).lower()}"
     if isinstance(value, str):
-        return f"string {value!r}"
+        return f"string {clip(value)}"
     if isinstance(value, int):
-        return f"integer {value}"
+        return f"integer {_num(value)}"
     if isinstance(value, float):
         return f"number {value}"
     if isinstance(value, list):
@@ -115,27 +144,11 @@ def _display(path: str) -> str:
     return f"[{head}].{rest}"
 
 
-def read_toml(path: Path, shown: str, what: str = "scenario file") -> dict[str, Any]:
-    """Parse a TOML file; ConfigError (file named as `shown`) if missing or malformed."""
-    import tomllib
-
-    if not path.exists():
-        raise ConfigError(shown, "", "file not found")
-    if path.is_dir():
-        raise ConfigError(shown, "", f"is a directory, not a {what}")
-    try:
-        with path.open("rb") as fh:
-            return tomllib.load(fh)
-    except tomllib.TOMLDecodeError as err:
-        raise ConfigError(shown, "", f"not valid TOML: {err}") from None
-    except (OSError, UnicodeDecodeError) as err:
-        raise ConfigError(shown, "", f"cannot read: {err}") from None
-
-
 def _num(v: float) -> str:
-    """A number as a person writes it: 2147483648, 0.25, 1e-06."""
+    """A number as a person writes it: 2147483648, 0.25, 1e-06 (huge integers cut)."""
     if isinstance(v, int) or (math.isfinite(v) and float(v).is_integer() and abs(v) < 1e15):
-        return str(int(v))
+        text = str(int(v)) if abs(v) < 10**60 else f"{str(int(v))[:20]}... ({len(str(v))} digits)"
+        return text
     return repr(float(v))
 
 
@@ -155,6 +168,14 @@ def _check_bounds(value: float, meta: Mapping[str, Any], ctx: Context, path: str
         bound = meta.get(key)
         if bound is not None and not ok(value, bound):
             raise ctx.fail(path, f"must be {words} {_num(bound)}{unit}, got {_num(value)}")
+    if math.isinf(value):
+        return
+    # numbers the field does not bound itself are bounded all the same
+    limit = INT_LIMIT if isinstance(value, int) else FLOAT_LIMIT
+    if meta.get("le") is None and meta.get("lt") is None and value > limit:
+        raise ctx.fail(path, f"must be at most {_num(limit)}{unit}, got {_num(value)}")
+    if meta.get("ge") is None and meta.get("gt") is None and value < -limit:
+        raise ctx.fail(path, f"must be at least {_num(-limit)}{unit}, got {_num(value)}")
 
 
 def _bundled_file(value: str) -> Path | None:
@@ -177,6 +198,9 @@ def convert(tp: Any, value: Any, ctx: Context, path: str, meta: Mapping[str, Any
     if origin in (Union, types.UnionType):
         if value is None and type(None) in args:
             return None
+        choices = [a for a in args if a is not type(None)]
+        if len(choices) == 1:  # X | None: X's own error, with its field path
+            return convert(choices[0], value, ctx, path, meta)
         errors = []
         for arg in args:
             if arg is type(None):
@@ -198,6 +222,9 @@ def convert(tp: Any, value: Any, ctx: Context, path: str, meta: Mapping[str, Any
     if origin is tuple:
         if not isinstance(value, list):
             raise ctx.fail(path, f"must be an array, got {_describe(value)}")
+        if len(value) > (meta.get("max_len") or MAX_ITEMS):
+            n_max = meta.get("max_len") or MAX_ITEMS
+            raise ctx.fail(path, f"takes at most {n_max} entries, got {len(value)}")
         if len(args) == 2 and args[1] is Ellipsis:
             items = [convert(args[0], v, ctx, _join(path, i), {}) for i, v in enumerate(value)]
         else:
@@ -207,7 +234,7 @@ def convert(tp: Any, value: Any, ctx: Context, path: str, meta: Mapping[str, Any
                 convert(a, v, ctx, _join(path, i), {})
                 for i, (a, v) in enumerate(zip(args, value, strict=True))
             ]
-        n_min, n_max = meta.get("min_len"), meta.get("max_len")
+        n_min, n_max = meta.get("min_len"), meta.get("max_len") or MAX_ITEMS
         if n_min is not None and len(items) < n_min:
             raise ctx.fail(path, f"needs at least {n_min} entries, got {len(items)}")
         if n_max is not None and len(items) > n_max:
@@ -232,26 +259,41 @@ def convert(tp: Any, value: Any, ctx: Context, path: str, meta: Mapping[str, Any
     if tp is float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise ctx.fail(path, f"must be a number, got {_describe(value)}")
+        if isinstance(value, int) and abs(value) > 10**300:
+            raise ctx.fail(path, f"must be a finite number, got {_describe(value)}")
         _check_bounds(float(value), meta, ctx, path)
         return float(value)
     if tp is str:
         if not isinstance(value, str):
             raise ctx.fail(path, f"must be a string, got {_describe(value)}")
+        n_max = meta.get("max_len") or MAX_STR
+        if len(value) > n_max:
+            raise ctx.fail(
+                path, f"must be at most {n_max} characters, got {len(value)} ({clip(value)})"
+            )
         pat = meta.get("pattern")
         if pat and not re.fullmatch(pat, value):
-            raise ctx.fail(path, f"{value!r} does not match the pattern {pat}")
+            raise ctx.fail(path, f"{clip(value)} does not match the pattern {pat}")
         return value
     if tp is Path:
         if not isinstance(value, str) or not value:
             raise ctx.fail(path, f"must be a file path string, got {_describe(value)}")
-        origin = ctx.origin_of(path)
-        base = Path(origin).resolve().parent if origin != ctx.file else ctx.base_dir
-        resolved = (base / value).resolve()
-        if not resolved.exists():
+        if len(value) > 4096 or "\0" in value:
+            raise ctx.fail(path, f"is not a usable file path: {clip(value)}")
+        try:
+            resolved = (ctx.base_of(path) / value).resolve()
+        except (OSError, RuntimeError) as err:  # a symlink loop
+            why = f"{clip(value, quote=False)} cannot be read ({clip(err)})"
+            raise ctx.fail(path, why) from None
+        problem = file_problem(resolved)
+        if problem == "file not found":
             found = _bundled_file(value)  # a bundled network or scenario by name
             if found is not None:
                 return found
-            raise ctx.fail(path, f"file not found: {value} (looked for {resolved})")
+            shown, looked = clip(value, quote=False), clip(resolved, 300)
+            raise ctx.fail(path, f"file not found: {shown} (looked for {looked})")
+        if problem:
+            raise ctx.fail(path, f"{clip(value, quote=False)} {problem}")
         return resolved
     raise TypeError(f"validator does not know the annotation {tp!r} at {path}")
 
@@ -272,12 +314,17 @@ def build(cls: type, data: Mapping[str, Any], ctx: Context, path: str = "") -> A
     }
     unknown = [k for k in data if k not in fields]
     if unknown:
-        key = unknown[0]
-        close = difflib.get_close_matches(key, list(fields), n=1, cutoff=0.6)
+        key = str(unknown[0])
+        close = difflib.get_close_matches(key[:100], list(fields), n=1, cutoff=0.6)
         hint = f" (did you mean {close[0]!r}?)" if close else ""
+        shown = key if len(key) <= 80 else f"{key[:80]}(+{len(key) - 80} characters)"
         table = f"[{path}]" if path else "the top level"
         known = ", ".join(sorted(fields))
-        raise ctx.fail(_join(path, key), f"unknown key in {table}{hint}; known keys: {known}")
+        raise ctx.fail(
+            _join(path, shown),
+            f"unknown key in {table}{hint}; known keys: {known}",
+            blame=_join(path, key),
+        )
     kwargs = {}
     for name, f in fields.items():
         sub = _join(path, name)
@@ -287,6 +334,9 @@ def build(cls: type, data: Mapping[str, Any], ctx: Context, path: str = "") -> A
             raise ctx.fail(sub, "is required but missing")
     try:
         return cls(**kwargs)
+    except FieldError as err:
+        blame = _join(path, err.blame) if err.blame else None
+        raise ctx.fail(_join(path, err.field), err.problem, blame=blame) from None
     except ValueError as err:
         # a cross-field check says "field: problem"; name that field (and its file)
         msg = str(err)
