@@ -28,8 +28,9 @@ class _StopFlag:
 
 def ship(out: Path, names: list[str]) -> list[Path]:
     """Copy the stages' policy.npz, manifest.json and training logs (episodes.csv,
-    evals.csv: the training curves) into agents/models/<stage>/, and write the policy as
-    an SB3 zip beside them (policy.zip, for PPO.load)."""
+    evals.csv and, when present, the imitation logs: the training curves) into
+    agents/models/<stage>/, and write the policy as an SB3 zip beside them (policy.zip,
+    for PPO.load)."""
     from agents.policy_formats import save_sb3
     from agents.policy_io import MODELS_DIR, load_policy
 
@@ -40,6 +41,9 @@ def ship(out: Path, names: list[str]) -> list[Path]:
         dst.mkdir(parents=True, exist_ok=True)
         for f in ("policy.npz", "manifest.json", "episodes.csv", "evals.csv"):
             shutil.copyfile(src / f, dst / f)
+        for f in ("imitation.csv", "imitation_episodes.csv"):  # the curves' imitation part
+            if (src / f).exists():
+                shutil.copyfile(src / f, dst / f)
         save_sb3(load_policy(dst / "policy.npz"), dst / "policy.zip", {"model": name})
         shipped.append(dst)
     return shipped
@@ -62,6 +66,7 @@ def train_command(args: argparse.Namespace) -> int:
     """Validate the curriculum, then train (Ctrl-C saves; --resume continues)."""
     from agents.training.config import load_curriculum
     from agents.training.curriculum import CurriculumRunner
+    from agents.training.evaluation import check_selection
     from cosim.scenario.loader import load_scenario
 
     cfg = load_curriculum(args.curriculum)
@@ -79,6 +84,8 @@ def train_command(args: argparse.Namespace) -> int:
                     f"[stages[{i}]].trainee",
                     f"{st.trainee!r} is not a vehicle of {getattr(st, key).name}",
                 )
+            if key == "eval_scenario":
+                check_selection(sc, str(args.curriculum), f"[stages[{i}]].eval_scenario")
     out = Path(args.out) if args.out else Path("runs") / "train" / cfg.name
     from agents.run_store import check_out_folder
 
