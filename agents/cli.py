@@ -107,6 +107,13 @@ def _parser() -> argparse.ArgumentParser:
         "--ship", action="store_true", help="copy the trained models to agents/models/"
     )
     train.add_argument("--quiet", action="store_true", help="no progress bar")
+    train.add_argument("--backend", choices=("local", "ray"), default="local",
+                       help="where PPO's worlds run: this process, or Ray actors")  # fmt: skip
+    train.add_argument("--workers", type=int, default=None,
+                       help="Ray actors (own process and SUMO each) sharing the worlds "
+                       "(default 2; needs --backend ray)")  # fmt: skip
+    train.add_argument("--ray-address", default=None,
+                       help="join this Ray cluster (default: a local Ray instance)")  # fmt: skip
     train.set_defaults(func=_cmd_train)
 
     replay = sub.add_parser(

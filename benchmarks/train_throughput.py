@@ -7,6 +7,11 @@ that PPO's own work (inference, GAE, gradient steps) allows. Repetitions alterna
 between the two so machine noise hits both alike.
 
     python benchmarks/train_throughput.py [--updates 2] [--reps 3]
+    python benchmarks/train_throughput.py --ray [--reps 3]   # + train --backend ray, 1 vs 2
+
+`--ray` also measures `train --backend ray`'s env (agents.training.ray_env.RayVecEnv: the
+16 worlds in 1 Ray actor, or 8 + 8 in 2) on a local Ray: env steps/s of collection alone
+(vec.step with fixed actions) and of the whole PPO loop, and the ratio 2 / 1 workers.
 """
 
 from __future__ import annotations
@@ -79,6 +84,45 @@ def steps_per_second(model, steps: int) -> float:
     return steps / (time.perf_counter() - t0)
 
 
+def ray_rates(cur, stage, reps: int, updates: int) -> dict[str, list[float]]:
+    """Env steps/s of RayVecEnv with 1 and with 2 workers: collection alone and PPO."""
+    import ray
+
+    from agents.training.ray_env import RayVecEnv
+
+    ray.init(num_cpus=3, include_dashboard=False, log_to_driver=False)  # 1 + 2 actors
+    envs = {w: RayVecEnv(stage.scenario, cur.n_worlds, stage.trainee, workers=w, seed=0)
+            for w in (1, 2)}  # fmt: skip
+    try:
+        models = {w: make_model(env, cur.ppo, 0, None) for w, env in envs.items()}
+        for m in models.values():
+            m.set_anchor()
+            m.anchor_coef = cur.ppo.anchor_coef
+            m.critic_warmup_updates = 0
+            m.learn(cur.ppo.n_steps * cur.n_worlds)  # warm-up
+        act = np.zeros((cur.n_worlds, 2))
+        act[:, 1] = 0.3
+        steps = updates * cur.ppo.n_steps * cur.n_worlds
+        rates: dict[str, list[float]] = {}
+        for _ in range(reps):
+            for w, env in envs.items():
+                env.reset()
+                t0 = time.perf_counter()
+                for _ in range(500):
+                    env.step(act)
+                rates.setdefault(f"ray {w} worker(s), env only", []).append(
+                    500 * cur.n_worlds / (time.perf_counter() - t0)
+                )
+                rates.setdefault(f"ray {w} worker(s), PPO", []).append(
+                    steps_per_second(models[w], steps)
+                )
+    finally:
+        for env in envs.values():
+            env.close()
+        ray.shutdown()
+    return rates
+
+
 def main(argv: list[str] | None = None) -> int:
     """Measure and print both rates and their ratio."""
     p = argparse.ArgumentParser(
@@ -86,6 +130,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     p.add_argument("--updates", type=int, default=2, help="PPO updates per repetition")
     p.add_argument("--reps", type=int, default=3, help="interleaved repetitions")
+    p.add_argument("--ray", action="store_true", help="also train --backend ray, 1 vs 2 workers")
     args = p.parse_args(argv)
     cur = load_curriculum(ROOT / "scenarios" / "curriculum.toml")
     stage = cur.stages[0]
@@ -115,6 +160,18 @@ def main(argv: list[str] | None = None) -> int:
         print(f"  {k:10s} {med[k]:8.0f} steps/s   [{min(v):.0f} - {max(v):.0f}]")
     ratio = med["stage1"] / med["zero-cost"]
     print(f"  ratio stage1 / zero-cost = {ratio:.2f}   (goal >= 0.60)")
+    if args.ray:
+        import os
+
+        rates = ray_rates(cur, stage, args.reps, args.updates)
+        med = {k: statistics.median(v) for k, v in rates.items()}
+        print(f"train --backend ray on a local Ray ({os.cpu_count()} cores, load "
+              f"{os.getloadavg()[0]:.2f}), env steps/s, medians of {args.reps}:")  # fmt: skip
+        for k, v in rates.items():
+            print(f"  {k:28s} {med[k]:8.0f}   [{min(v):.0f} - {max(v):.0f}]")
+        for part in ("env only", "PPO"):
+            r = med[f"ray 2 worker(s), {part}"] / med[f"ray 1 worker(s), {part}"]
+            print(f"  ratio 2 / 1 workers, {part}: {r:.2f}x   (goal >= 1.7x)")
     return 0
 
 

@@ -1,4 +1,5 @@
-"""`coopdrive train CURRICULUM [--stage N] [--resume] [--out DIR] [--ship]`."""
+"""`coopdrive train CURRICULUM [--stage N] [--resume] [--out DIR] [--ship]
+[--backend local|ray [--workers N] [--ray-address ADDR]]`."""
 
 from __future__ import annotations
 
@@ -6,7 +7,9 @@ import argparse
 import shutil
 import signal
 import sys
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 from cosim.errors import ConfigError
 
@@ -58,6 +61,39 @@ def check_can_ship() -> None:
         )  # fmt: skip
 
 
+def ppo_env_factory(args: argparse.Namespace, n_worlds: int) -> Callable[..., Any] | None:
+    """The Ray backend's PPO env factory for `--backend ray`, None for local; checks
+    --workers and --ray-address."""
+    backend = getattr(args, "backend", "local")
+    workers = getattr(args, "workers", None)
+    address = getattr(args, "ray_address", None)
+    if backend != "ray":
+        for flag, value in (("--workers", workers), ("--ray-address", address)):
+            if value is not None:
+                raise ConfigError("command line", flag, "needs --backend ray")
+        return None
+    workers = 2 if workers is None else workers
+    if not 1 <= workers <= n_worlds:
+        raise ConfigError(
+            "command line", "--workers", f"must be 1..{n_worlds} (n_worlds), got {workers}"
+        )
+    from agents.evaluation.ray_backend import import_ray
+
+    import_ray()  # a one-line error now if Ray is missing
+
+    def make(scenario, partners, n, trainee, seed):
+        from agents.training.ray_env import RayVecEnv
+
+        env = RayVecEnv(scenario, n, trainee, workers=workers, seed=seed, partners=partners,
+                        address=address)  # fmt: skip
+        sizes = " + ".join(map(str, env.sizes))
+        print(f"PPO worlds on Ray: {workers} workers ({sizes} worlds), pids "
+              f"{' '.join(map(str, env.pids))}", file=sys.stderr, flush=True)  # fmt: skip
+        return env
+
+    return make
+
+
 def train_command(args: argparse.Namespace) -> int:
     """Validate the curriculum, then train (Ctrl-C saves; --resume continues)."""
     from agents.training.config import load_curriculum
@@ -67,6 +103,7 @@ def train_command(args: argparse.Namespace) -> int:
     cfg = load_curriculum(args.curriculum)
     if args.ship:
         check_can_ship()
+    make_ppo_env = ppo_env_factory(args, cfg.n_worlds)
     n = len(cfg.stages)
     if not 1 <= args.stage <= n:
         raise ConfigError("command line", "--stage", f"must be 1..{n}, got {args.stage}")
@@ -103,6 +140,7 @@ def train_command(args: argparse.Namespace) -> int:
             should_stop=lambda: flag.stop,
             log=lambda m: print(m, file=sys.stderr, flush=True),
             progress=not args.quiet,
+            make_ppo_env=make_ppo_env,
         )
         complete = runner.run()
     finally:

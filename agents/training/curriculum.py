@@ -106,6 +106,7 @@ class CurriculumRunner:
         should_stop: Callable[[], bool] = lambda: False,
         log: Callable[[str], None] = print,
         progress: bool = True,
+        make_ppo_env: Callable[..., Any] | None = None,
     ):
         self.cfg = cfg
         self.out = out
@@ -114,6 +115,9 @@ class CurriculumRunner:
         self.should_stop = should_stop
         self.log = log
         self.progress = progress
+        # PPO's env factory (scenario, partners, n_worlds, trainee, seed), e.g. the Ray
+        # backend's; None: PPO runs on the in-process env that imitation used
+        self.make_ppo_env = make_ppo_env
 
     def stage_dir(self, stage: StageConfig) -> Path:
         """Output folder of a stage."""
@@ -199,6 +203,12 @@ class CurriculumRunner:
                 model.set_anchor(WarmupPPO.load(imitation_zip, device="cpu"))
             else:
                 model.set_anchor()  # the policy PPO starts from (after imitation)
+            if self.make_ppo_env is not None:  # imitation needs the in-process worlds only
+                env.close()
+                env = self.make_ppo_env(
+                    stage.scenario, partners, self.cfg.n_worlds, stage.trainee, seed
+                )
+                model.set_env(env)
             outcome = self._ppo(stage, model, sdir, partners, evaluator, state)
         finally:
             env.close()
