@@ -7,7 +7,8 @@ actions, `step_wait` gathers observations, rewards, dones and infos in actor ord
 the env is the concatenation of the actors' batches. Worker 0 uses the env seed itself
 (one worker gives exactly the local env); worker i > 0 a seed derived from it. Ray
 setup follows `agents.evaluation.ray_backend` (a local instance unless an address is
-given). Every node needs coopdrive installed and the scenario and policy paths readable.
+given or RAY_ADDRESS is set). Every node needs coopdrive installed and the scenario and
+policy paths readable.
 """
 
 from __future__ import annotations
@@ -26,6 +27,12 @@ from agents.evaluation.ray_backend import import_ray
 from cosim.errors import CoopDriveError
 
 CLOSE_TIMEOUT_S = 10.0  # an actor that does not close SUMO within this is killed anyway
+
+
+class RayWorkerError(CoopDriveError):
+    """A Ray actor of the env failed or died (exit 1: a failure, not bad input)."""
+
+    exit_status = 1
 
 
 def split_worlds(n_worlds: int, workers: int) -> list[int]:
@@ -98,6 +105,7 @@ class RayVecEnv(VecEnv):
     ):
         self.ray = ray = import_ray()
         self.sizes = split_worlds(n_worlds, workers)
+        address = address or os.environ.get("RAY_ADDRESS") or None
         self._own = not ray.is_initialized()
         if self._own:
             try:
@@ -209,4 +217,4 @@ class RayVecEnv(VecEnv):
             self.close()
             cause = getattr(err, "cause", None) or err
             first = " ".join(str(cause).split())[:300]
-            raise CoopDriveError(f"Ray worker failed ({type(err).__name__}): {first}") from None
+            raise RayWorkerError(f"Ray worker failed ({type(err).__name__}): {first}") from None
