@@ -8,6 +8,7 @@ between the two so machine noise hits both alike.
 
     python benchmarks/train_throughput.py [--updates 2] [--reps 3]
     python benchmarks/train_throughput.py --ray [--reps 3]   # + train --backend ray, 1 vs 2
+    python benchmarks/train_throughput.py --ray-only           # only the Ray part
 
 `--ray` also measures `train --backend ray`'s env (agents.training.ray_env.RayVecEnv: the
 16 worlds in 1 Ray actor, or 8 + 8 in 2) on a local Ray: env steps/s of collection alone
@@ -131,11 +132,14 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--updates", type=int, default=2, help="PPO updates per repetition")
     p.add_argument("--reps", type=int, default=3, help="interleaved repetitions")
     p.add_argument("--ray", action="store_true", help="also train --backend ray, 1 vs 2 workers")
+    p.add_argument("--ray-only", action="store_true", help="only train --backend ray, 1 vs 2")
     args = p.parse_args(argv)
     cur = load_curriculum(ROOT / "scenarios" / "curriculum.toml")
     stage = cur.stages[0]
     from cosim.scenario.loader import load_scenario
 
+    if args.ray_only:
+        return print_ray(cur, stage, args.reps, args.updates)
     task = BatchedVecEnv(load_scenario(stage.scenario), cur.n_worlds, stage.trainee, seed=0)
     zero = ZeroCostVecEnv(task)
     models = {
@@ -160,18 +164,22 @@ def main(argv: list[str] | None = None) -> int:
         print(f"  {k:10s} {med[k]:8.0f} steps/s   [{min(v):.0f} - {max(v):.0f}]")
     ratio = med["stage1"] / med["zero-cost"]
     print(f"  ratio stage1 / zero-cost = {ratio:.2f}   (goal >= 0.60)")
-    if args.ray:
-        import os
+    return print_ray(cur, stage, args.reps, args.updates) if args.ray else 0
 
-        rates = ray_rates(cur, stage, args.reps, args.updates)
-        med = {k: statistics.median(v) for k, v in rates.items()}
-        print(f"train --backend ray on a local Ray ({os.cpu_count()} cores, load "
-              f"{os.getloadavg()[0]:.2f}), env steps/s, medians of {args.reps}:")  # fmt: skip
-        for k, v in rates.items():
-            print(f"  {k:28s} {med[k]:8.0f}   [{min(v):.0f} - {max(v):.0f}]")
-        for part in ("env only", "PPO"):
-            r = med[f"ray 2 worker(s), {part}"] / med[f"ray 1 worker(s), {part}"]
-            print(f"  ratio 2 / 1 workers, {part}: {r:.2f}x   (goal >= 1.7x)")
+
+def print_ray(cur, stage, reps: int, updates: int) -> int:
+    """Measure and print the Ray rates, 1 and 2 workers, and their ratios."""
+    import os
+
+    rates = ray_rates(cur, stage, reps, updates)
+    med = {k: statistics.median(v) for k, v in rates.items()}
+    print(f"train --backend ray on a local Ray ({os.cpu_count()} cores, load "
+          f"{os.getloadavg()[0]:.2f}), env steps/s, medians of {reps}:")  # fmt: skip
+    for k, v in rates.items():
+        print(f"  {k:28s} {med[k]:8.0f}   [{min(v):.0f} - {max(v):.0f}]")
+    for part in ("env only", "PPO"):
+        r = med[f"ray 2 worker(s), {part}"] / med[f"ray 1 worker(s), {part}"]
+        print(f"  ratio 2 / 1 workers, {part}: {r:.2f}x   (goal >= 1.7x)")
     return 0
 
 

@@ -158,11 +158,14 @@ def test_bad_backend_flags_exit_2(tmp_path, capsys) -> None:
 
 
 def test_ctrl_c_saves_and_leaves_no_worker(tmp_path) -> None:
-    """SIGINT to the trainer (its own local Ray): exit 130, checkpoint, actors gone."""
+    """Ctrl-C in a terminal (SIGINT to the trainer's whole process group, its own local
+    Ray included): exit 130, checkpoint saved, actors gone."""
     out = tmp_path / "out"
     cmd = [sys.executable, "-m", "agents.cli", "train", str(tiny_curriculum(tmp_path, 10**6)),
            "--backend", "ray", "--workers", "2", "--out", str(out), "--quiet"]  # fmt: skip
-    proc = subprocess.Popen(cmd, stderr=subprocess.PIPE, text=True, cwd=REPO)
+    proc = subprocess.Popen(
+        cmd, stderr=subprocess.PIPE, text=True, cwd=REPO, start_new_session=True
+    )
     pids: list[int] = []
     try:
         with time_limit(90):
@@ -172,7 +175,7 @@ def test_ctrl_c_saves_and_leaves_no_worker(tmp_path) -> None:
                 if "PPO, up to" in line:
                     break
             time.sleep(3.0)  # a few PPO steps
-            proc.send_signal(signal.SIGINT)
+            os.killpg(proc.pid, signal.SIGINT)
             rest = proc.stderr.read()
             rc = proc.wait(timeout=60)
     finally:
