@@ -306,9 +306,16 @@ def _solo(folder: Path, options: str, name: str) -> Path:
     return write_scenario(folder, STAGE1, body, f"{name}.toml")
 
 
+# The human presets were calibrated against lane_keeping planning curves at 0.75 of the
+# friction limit (its default until it dropped to 0.6 for courses of the track zoo): the
+# calibration tests keep that reference driver.
+LK_CALIBRATION = "{ lateral_accel_fraction = 0.75 }"
+
+
 def _mixed(folder: Path, options: str, name: str) -> Path:
     body = (
         f'name = "{name}"\n[[vehicles]]\nname = "av"\nlane = "left"\ndriver = "lane_keeping"\n'
+        f"driver_options = {LK_CALIBRATION}\n"
         f'[[vehicles]]\nname = "h"\nlane = "right"\nkind = "human"\ndriver = "human"\n'
         f"driver_options = {options}\n"
     )
@@ -353,7 +360,10 @@ def test_short_mixed_aggressive_has_more_close_calls(tmp_path) -> None:
 
 @pytest.mark.slow
 def test_twenty_solo_laps_per_skill(tmp_path) -> None:
-    body = 'name = "lk"\n[[vehicles]]\nname = "h"\nlane = "right"\ndriver = "lane_keeping"\n'
+    body = (
+        'name = "lk"\n[[vehicles]]\nname = "h"\nlane = "right"\ndriver = "lane_keeping"\n'
+        f"driver_options = {LK_CALIBRATION}\n"
+    )
     res = run_races(load_scenario(write_scenario(tmp_path, STAGE1, body, "lk.toml")), 20, 2024)
     lk_lap = float(np.mean([r.records[0].lap_time_s for r in res]))
     s = {p: solo_stats(tmp_path, f'{{preset = "{p}"}}', 20) for p in PRESETS}
