@@ -326,6 +326,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("coopdrive: interrupted (exit 130)", file=sys.stderr)
         return EXIT_INTERRUPTED
+    except BrokenPipeError:  # `coopdrive ... | head`: the reader has gone, so stop quietly
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return EXIT_OK
     except OSError as err:  # disk full, permissions, a vanished folder
         print(one_line(f"coopdrive: failed: I/O error: {err}; nothing else was changed"),
               file=sys.stderr)  # fmt: skip
