@@ -237,14 +237,6 @@ def draw_layout(
     )
 
 
-def heldout_layout(
-    cfg: ObstacleConfig, index: int, file: str = "", slots: Slots | None = None
-) -> Layout:
-    """Held-out layout number `index` (wraps around), for evaluation sweeps."""
-    sets = heldout_layouts(cfg, file, slots)
-    return sets[index % len(sets)]
-
-
 @dataclass(frozen=True)
 class StartPose:
     """Offsets of a vehicle's start from its lane centre at the start line."""

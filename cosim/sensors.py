@@ -18,7 +18,6 @@ from cosim.spatial import SegmentGrid, grid_kernel_args
 
 HIT_NONE = -1
 HIT_STATIC = -2
-DEFAULT_RANGE_M = 50.0  # [m] the paper's sensor range
 # 16 rays [deg] relative to the heading, positive = left (counter-clockwise), ascending from
 # rear-right to rear; index 7 looks straight ahead. Dense ahead (4 deg apart within +-8 deg,
 # so a 2 m wide car is hit by at least one ray up to ~28 m ahead), sparse behind.

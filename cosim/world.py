@@ -22,7 +22,7 @@ One step (`WorldBatch.step`), in this order:
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -67,7 +67,6 @@ class StepResult:
     finished_now: np.ndarray  # (B, V) bool
     truncated: np.ndarray  # (B,) bool: time limit reached
     over: np.ndarray  # (B,) bool: the world's episode has ended
-    info: dict = field(default_factory=dict)
 
 
 class _StepBuffers:
@@ -133,9 +132,6 @@ class WorldBatch(EpisodeMixin):
         check_driver_options(cfg, agents, self.file)
         self.agent_names = tuple(agents)
         self.agent_slots = np.array([self.names.index(a) for a in agents], dtype=np.int64)
-        self.driver_slots = np.array(
-            [i for i in range(self.V) if self.names[i] not in agents], dtype=np.int64
-        )
         angles = cfg.sensors.ray_angles_deg or DEFAULT_RAY_ANGLES_DEG
         self.ray_angles_rad = np.radians(np.asarray(angles, dtype=np.float64))
         self.range_m = cfg.sensors.range_m
