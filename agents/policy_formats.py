@@ -313,17 +313,12 @@ def save_torch_export(weights: PolicyWeights, out: Path) -> Path:
     return out
 
 
-class TorchExportActor:
-    """A ``torch.export`` program (.pt2) run by torch on the CPU."""
+class _TorchModuleActor:
+    """A loaded torch policy module (obs -> mean actions) run on the CPU."""
 
-    def __init__(self, path: Path):
-        import torch
-
-        try:
-            self._module = torch.export.load(str(path)).module()
-        except Exception as err:  # torch raises several types for a bad archive
-            raise PolicyFileError(f"{path}: not a loadable torch.export program ({err})") from None
-        first = next(p for p in self._module.parameters())
+    def __init__(self, module: Any, path: Path):
+        self._module = module
+        first = next(p for p in module.parameters())
         self._obs_dim = int(first.shape[1])
         self.path = path
 
@@ -342,7 +337,20 @@ class TorchExportActor:
         return np.clip(out.astype(np.float64), -1.0, 1.0)
 
 
-class TorchScriptActor:
+class TorchExportActor(_TorchModuleActor):
+    """A ``torch.export`` program (.pt2) run by torch on the CPU."""
+
+    def __init__(self, path: Path):
+        import torch
+
+        try:
+            module = torch.export.load(str(path)).module()
+        except Exception as err:  # torch raises several types for a bad archive
+            raise PolicyFileError(f"{path}: not a loadable torch.export program ({err})") from None
+        super().__init__(module, path)
+
+
+class TorchScriptActor(_TorchModuleActor):
     """A TorchScript policy module run by torch on the CPU."""
 
     def __init__(self, path: Path):
@@ -351,26 +359,10 @@ class TorchScriptActor:
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore", DeprecationWarning)  # torch 2.13: deprecated
-                self._module = torch.jit.load(str(path), map_location="cpu").eval()
+                module = torch.jit.load(str(path), map_location="cpu").eval()
         except (RuntimeError, ValueError) as err:
             raise PolicyFileError(f"{path}: not a loadable TorchScript module ({err})") from None
-        first = next(p for p in self._module.parameters())
-        self._obs_dim = int(first.shape[1])
-        self.path = path
-
-    @property
-    def obs_dim(self) -> int:
-        """Length of the observation vector."""
-        return self._obs_dim
-
-    def act(self, obs: np.ndarray) -> np.ndarray:
-        """Mean actions (n, 2) for observations (n, obs_dim)."""
-        import torch
-
-        with torch.no_grad():
-            x = torch.as_tensor(np.asarray(obs, dtype=np.float32).reshape(-1, self._obs_dim))
-            out = self._module(x).numpy()
-        return np.clip(out.astype(np.float64), -1.0, 1.0)
+        super().__init__(module, path)
 
 
 def export(weights: PolicyWeights, fmt: str, out: Path, meta: dict[str, Any] | None = None) -> Path:
