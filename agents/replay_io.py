@@ -8,13 +8,13 @@ when they were recorded. Plain arrays, read with ``allow_pickle=False``.
 from __future__ import annotations
 
 import json
-import os
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from agents.races import RaceResult
+from agents.results_io import atomic_savez
 from cosim.track import Track
 
 MAX_REPLAY_BYTES = 1 << 30  # a 10-minute race with rays is a few tens of MiB
@@ -89,11 +89,7 @@ def save_replay(
     }
     if result.rays is not None:
         arrays["rays"] = result.rays.astype(np.float32)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.stem}.tmp{os.getpid()}.npz")
-    np.savez_compressed(tmp, **arrays)
-    os.replace(tmp, path)
-    return path
+    return atomic_savez(path, arrays)
 
 
 def load_replay(path: Path) -> Replay:

@@ -32,6 +32,17 @@ def atomic_write_text(path: Path, text: str) -> None:
     os.replace(tmp, path)
 
 
+def atomic_savez(path: Path, arrays: dict[str, Any]) -> Path:
+    """Write `arrays` as a compressed .npz to `path` via a temporary file and a rename."""
+    import numpy as np
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.stem}.tmp{os.getpid()}.npz")
+    np.savez_compressed(tmp, **arrays)
+    os.replace(tmp, path)
+    return path
+
+
 def finite(value: Any) -> Any:
     """`value` with every NaN or infinite float (at any depth) replaced by None."""
     if isinstance(value, float):

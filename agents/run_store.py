@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from agents.races import LapRecord, RaceResult
+from agents.results_io import atomic_savez
 from cosim.errors import ConfigError, clip
 
 RUN_FILE = "run.json"
@@ -216,11 +217,7 @@ def save_race(out: Path, result: RaceResult) -> Path:
     for k, name in enumerate(names):
         arrays[f"trajectory_{k}"] = np.asarray(result.trajectories[name], dtype=np.float64)
     path = race_file(out, result.race)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.stem}.tmp{os.getpid()}.npz")
-    np.savez_compressed(tmp, **arrays)
-    os.replace(tmp, path)
-    return path
+    return atomic_savez(path, arrays)
 
 
 def load_race(path: Path) -> RaceResult:
