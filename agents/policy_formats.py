@@ -20,7 +20,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from agents.policy_io import PolicyFileError, PolicyWeights, load_policy
+from agents.policy_io import PolicyFileError, PolicyWeights, load_policy, require_policy_file
 
 FORMATS = ("npz", "sb3", "onnx", "torchscript", "torch-export")
 SUFFIXES = {
@@ -58,11 +58,7 @@ def format_of(path: Path) -> str:
 def load_actor(path: str | Path) -> Actor:
     """Any policy file as an actor: .npz, SB3 .zip, .onnx, TorchScript .pt."""
     path = Path(path)
-    if not path.is_file():
-        what = "is a directory" if path.is_dir() else "is not a regular file"
-        raise PolicyFileError(
-            f"policy file not found: {path}" if not path.exists() else f"{path} {what}"
-        )
+    require_policy_file(path)
     if path.suffix.lower() == ".npy":
         return load_policy(path)  # numpy's reader (no pickles) says what the file is not
     fmt = format_of(path)

@@ -113,14 +113,19 @@ def safe_reason(err: BaseException) -> str:
     return text[:200]
 
 
-def load_policy(path: str | Path) -> PolicyWeights:
-    """Read a policy file; any problem raises PolicyFileError with a clear message."""
-    path = Path(path)
+def require_policy_file(path: Path) -> None:
+    """PolicyFileError unless `path` is an existing regular file (saying what it is)."""
     if not path.is_file():
         what = "is a directory" if path.is_dir() else "is not a regular file"
         raise PolicyFileError(
             f"policy file not found: {path}" if not path.exists() else f"{path} {what}"
         )
+
+
+def load_policy(path: str | Path) -> PolicyWeights:
+    """Read a policy file; any problem raises PolicyFileError with a clear message."""
+    path = Path(path)
+    require_policy_file(path)
     if max(path.stat().st_size, unpacked_bytes(path)) > MAX_POLICY_BYTES:
         raise PolicyFileError(f"{path}: larger than {MAX_POLICY_BYTES >> 20} MiB, not a policy")
     try:
