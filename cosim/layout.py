@@ -56,7 +56,7 @@ class Slots:
 
     def lane_slots(self, lane: int) -> np.ndarray:
         """The 1 m grid positions open on `lane`."""
-        grid = np.arange(np.ceil(self.lo_m / _GRID_M), np.floor(self.hi_m / _GRID_M) + 1) * _GRID_M
+        grid = _grid_m(self.lo_m, self.hi_m)
         ok = np.ones(len(grid), dtype=bool)
         for a, b in self.blocked_m[lane]:
             ok &= ~((grid >= a) & (grid <= b))
@@ -72,12 +72,30 @@ def _key(layout: Layout) -> tuple[tuple[int, int], ...]:
     return tuple(sorted((b.lane, round(b.s_m / _GRID_M)) for b in layout))
 
 
+def _lanes(cfg: ObstacleConfig) -> tuple[int, ...]:
+    """The lane indices boxes may be drawn on."""
+    return (0, 1) if cfg.lanes == "any" else (LANE_INDEX[cfg.lanes],)
+
+
+def _grid_m(lo_m: float, hi_m: float) -> np.ndarray:
+    """The 1 m grid positions in [lo_m, hi_m] that boxes are drawn from."""
+    return np.arange(np.ceil(lo_m / _GRID_M), np.floor(hi_m / _GRID_M) + 1) * _GRID_M
+
+
+def _boxes(cfg: ObstacleConfig, lanes: np.ndarray, s_m: np.ndarray) -> Layout:
+    """Boxes of `cfg`'s size on these lanes and arc lengths."""
+    return tuple(
+        ObstacleBox(int(ln), float(si), cfg.length_m, cfg.width_m)
+        for ln, si in zip(lanes, s_m, strict=True)
+    )
+
+
 def _try_on_slots(
     cfg: ObstacleConfig, rng: np.random.Generator, max_tries: int, slots: Slots
 ) -> tuple[Layout | None, int]:
     """A layout on `slots` (count..max_count boxes, lanes first, then open positions) in at
     most `max_tries` tries (None if none fit), and the tries used."""
-    lanes = (0, 1) if cfg.lanes == "any" else (LANE_INDEX[cfg.lanes],)
+    lanes = _lanes(cfg)
     open_s = {ln: slots.lane_slots(ln) for ln in lanes}
     top = cfg.count if cfg.max_count is None else cfg.max_count
     for tries in range(1, max_tries + 1):
@@ -91,11 +109,7 @@ def _try_on_slots(
         order = np.argsort(s, kind="stable")
         s, lane = s[order], lane[order]
         if n == 1 or np.min(np.diff(s)) >= cfg.min_gap_m:
-            boxes = tuple(
-                ObstacleBox(int(ln), float(si), cfg.length_m, cfg.width_m)
-                for ln, si in zip(lane, s, strict=True)
-            )
-            return boxes, tries
+            return _boxes(cfg, lane, s), tries
     return None, max_tries
 
 
@@ -105,19 +119,15 @@ def _try_in_range(
     """A layout within `s_range_m` in at most `max_tries` tries (None if none fit), and the
     tries used."""
     lo, hi = cfg.s_range_m
-    lanes = (0, 1) if cfg.lanes == "any" else (LANE_INDEX[cfg.lanes],)
-    grid = np.arange(np.ceil(lo / _GRID_M), np.floor(hi / _GRID_M) + 1) * _GRID_M
+    lanes = _lanes(cfg)
+    grid = _grid_m(lo, hi)
     if cfg.count == 0:
         return (), 1
     for tries in range(1, max_tries + 1):
         s = np.sort(rng.choice(grid, size=cfg.count, replace=len(grid) < cfg.count))
         lane = rng.choice(lanes, size=cfg.count)
         if cfg.count == 1 or np.min(np.diff(s)) >= cfg.min_gap_m:
-            boxes = tuple(
-                ObstacleBox(int(ln), float(si), cfg.length_m, cfg.width_m)
-                for ln, si in zip(lane, s, strict=True)
-            )
-            return boxes, tries
+            return _boxes(cfg, lane, s), tries
     return None, max_tries
 
 
