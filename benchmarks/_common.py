@@ -410,6 +410,29 @@ def add_lap_avs(api: Any, route_id: str) -> None:
         api.vehicle.setSpeedFactor(vid, CONTROLLED_SPEED_FACTOR)
 
 
+def add_floor_boxes(api: Any, edge: str, stop_s: float, *, keep_lane: bool) -> None:
+    """The two 2 m boxes of `FloorCase.FLOOR_BOXES` as stopped vehicles on `edge`, added
+    the way the bridge adds obstacles (`keep_lane`: lane changes off, as the bridge sets)."""
+    api.vehicletype.copy("DEFAULT_VEHTYPE", "box")
+    api.vehicletype.setLength("box", 2.0)
+    api.vehicletype.setWidth("box", 2.0)
+    for i, (lane, pos) in enumerate(FloorCase.FLOOR_BOXES):
+        box = f"w0_obs{i + 1}"
+        api.route.add(f"r_{box}", [edge])
+        api.vehicle.add(
+            box,
+            f"r_{box}",
+            typeID="box",
+            depart="now",
+            departLane=str(lane),
+            departPos=str(pos),
+            departSpeed="0",
+        )
+        api.vehicle.setStop(box, edge, pos, lane, stop_s, 0)
+        if keep_lane:
+            api.vehicle.setLaneChangeMode(box, 0)
+
+
 class FloorCase:
     """(a) bare libsumo: what coopdrive's stage-4 step asks of SUMO, and nothing else;
     with `obstacles`, also the stage-4 boxes as stopped SUMO vehicles (as the bridge adds
@@ -439,24 +462,7 @@ class FloorCase:
         self.ids, self.poses = LAP_AV_IDS, lap_poses()
         add_lap_avs(api, "course")
         if obstacles:
-            last = t.route[-1]
-            api.vehicletype.copy("DEFAULT_VEHTYPE", "box")
-            api.vehicletype.setLength("box", 2.0)
-            api.vehicletype.setWidth("box", 2.0)
-            for i, (lane, pos) in enumerate(self.FLOOR_BOXES):
-                box = f"w0_obs{i + 1}"
-                api.route.add(f"r_{box}", [last])
-                api.vehicle.add(
-                    box,
-                    f"r_{box}",
-                    typeID="box",
-                    depart="now",
-                    departLane=str(lane),
-                    departPos=str(pos),
-                    departSpeed="0",
-                )
-                api.vehicle.setStop(box, last, pos, lane, OBSTACLE_STOP_S, 0)
-                api.vehicle.setLaneChangeMode(box, 0)
+            add_floor_boxes(api, t.route[-1], OBSTACLE_STOP_S, keep_lane=True)
         self.move_args = (KEEP_ROUTE_FREE, MATCH_THRESHOLD_M)  # as the bridge: 2, 10 m
         self.k = 0
         self.n_agents = 2
@@ -533,23 +539,7 @@ class TrafficFloorCase:
         api.vehicletype.setLength("human", p.length_m)
         api.vehicletype.setWidth("human", p.width_m)
         api.vehicletype.setMaxSpeed("human", p.top_speed_mps)
-        api.vehicletype.copy("DEFAULT_VEHTYPE", "box")
-        api.vehicletype.setLength("box", 2.0)
-        api.vehicletype.setWidth("box", 2.0)
-        last = self.route[-1]
-        for i, (lane, pos) in enumerate(FloorCase.FLOOR_BOXES):
-            box = f"w0_obs{i + 1}"
-            api.route.add(f"r_{box}", [last])
-            api.vehicle.add(
-                box,
-                f"r_{box}",
-                typeID="box",
-                depart="now",
-                departLane=str(lane),
-                departPos=str(pos),
-                departSpeed="0",
-            )
-            api.vehicle.setStop(box, last, pos, lane, self.stop_s, 0)
+        add_floor_boxes(api, self.route[-1], self.stop_s, keep_lane=False)
         self.traffic.spread(self.block_end_s, self.boxes_s)
         if self.poses:
             add_lap_avs(api, self.traffic._route(0))
