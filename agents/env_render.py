@@ -17,7 +17,7 @@ import numpy as np
 from agents import render
 
 if TYPE_CHECKING:
-    from cosim.world import WorldBatch
+    from cosim.world.batch import WorldBatch
 
 
 class PygameEnvRenderer:

@@ -1,7 +1,7 @@
 """Safety and driving-quality metrics from race trajectories (`RaceResult.trajectories`).
 
 A trajectory is a (T, 6) array: time [s], x, y [m], yaw [rad], speed [m/s], status code
-(0 = racing, see `cosim.world.STATUS_NAMES`); all vehicles of a race share the time grid.
+(0 = racing, see `cosim.world.batch.STATUS_NAMES`); all vehicles of a race share the time grid.
 
 - **Time to collision** (`time_to_collision`): a 2D constant-velocity TTC between the two
   body rectangles. Each car keeps its heading and moves along it at its speed (the slip
@@ -22,12 +22,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cosim.track import Track
+from cosim.scene.track import Track
 
 T, X, Y, YAW, SPEED, STATUS = range(6)  # trajectory columns
 RACING_CODE = 0
 LANES = {"right": 0, "left": 1}
-CAR_LENGTH_M = 3.6  # SkyCar (cosim.dynamics.VehicleParams)
+CAR_LENGTH_M = 3.6  # SkyCar (cosim.vehicle.dynamics.VehicleParams)
 CAR_WIDTH_M = 1.6
 
 

@@ -12,8 +12,8 @@ import numpy as np
 from matplotlib.patches import Polygon
 
 from agents.races import RaceResult
-from cosim.sensors import rectangle_corners
-from cosim.track import Track
+from cosim.scene.rays import rectangle_corners
+from cosim.scene.track import Track
 
 PAPER_COLOURS = {"blue": "#1f5fd6", "red": "#d62728"}
 JUMP_SLACK_M = 3.0  # a step longer than twice the speed times dt plus this is a respawn [m]

@@ -17,14 +17,14 @@ import numpy as np
 os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
 import pygame
 
-from cosim.sensors import rectangle_corners
+from cosim.scene.rays import rectangle_corners
 
 if TYPE_CHECKING:
     from agents.replay_io import Replay
-    from cosim.track import Track
-    from cosim.world import WorldBatch
+    from cosim.scene.track import Track
+    from cosim.world.batch import WorldBatch
 
-RACING, WAITING, FINISHED, OUT = 0, 1, 2, 3  # = cosim.world's status codes
+RACING, WAITING, FINISHED, OUT = 0, 1, 2, 3  # = cosim.world.batch's status codes
 BACKGROUND = (238, 238, 232)
 ROAD = (196, 196, 196)
 BORDER = (35, 35, 35)
@@ -142,7 +142,7 @@ def frame_from_world(
     title: str = "",
 ) -> Frame:
     """The current frame of world `w` of a running batch."""
-    from cosim import dynamics
+    from cosim.vehicle import dynamics
 
     sl = slice(w * world.V, (w + 1) * world.V)
     st = world.state[sl]

@@ -15,7 +15,7 @@ import numpy as np
 
 from agents.races import RaceResult
 from agents.results_io import atomic_savez
-from cosim.track import Track
+from cosim.scene.track import Track
 
 MAX_REPLAY_BYTES = 1 << 30  # a 10-minute race with rays is a few tens of MiB
 

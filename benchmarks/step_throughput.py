@@ -82,7 +82,7 @@ class WorldCase:
 
     def __init__(self, name: str, actions: str) -> None:
         from cosim.scenario.loader import load_scenario
-        from cosim.world import WorldBatch
+        from cosim.world.batch import WorldBatch
 
         self._tmp = None
         if name.startswith("stage4"):
@@ -107,14 +107,14 @@ class WorldCase:
 
     def _instrument(self, prof: common.Profiler) -> None:
         """Wrap the world's stages (module functions too: this process is ours)."""
-        import cosim.dynamics
-        import cosim.world
+        import cosim.vehicle.dynamics
+        import cosim.world.batch
 
         w, sumo, geo = self.world, self.world.sumo, self.world.geometry
         w._push_to_sumo = prof.wrap("sumo.move", w._push_to_sumo)
         sumo.step = prof.wrap("sumo.step", sumo.step)
         sumo.read_cars = prof.wrap("sumo.read", sumo.read_cars)
-        cosim.dynamics.step = prof.wrap("dynamics", cosim.dynamics.step)
+        cosim.vehicle.dynamics.step = prof.wrap("dynamics", cosim.vehicle.dynamics.step)
         geo.cast = prof.wrap("sensors.rays", geo.cast)
         geo.collisions = prof.wrap("sensors.collisions", geo.collisions)
         geo.update_vehicles = prof.wrap("sensors.rectangles", geo.update_vehicles)
@@ -124,8 +124,8 @@ class WorldCase:
         w._project = prof.wrap("rest.projection", w._project)
         w._score = prof.wrap("rest.score", w._score)
         w.v2v.exchange = prof.wrap("rest.v2v", w.v2v.exchange)
-        cosim.world.build_observations = prof.wrap(
-            "rest.observation", cosim.world.build_observations
+        cosim.world.batch.build_observations = prof.wrap(
+            "rest.observation", cosim.world.batch.build_observations
         )
 
     def run(self, n: int, seed: int) -> dict[str, Any]:

@@ -21,7 +21,7 @@ import numpy as np
 
 from agents.races import run_races
 from cosim.scenario.loader import load_scenario
-from cosim.track import Track
+from cosim.scene.track import Track
 from sumo_net.generator import Kink, draw_course
 from sumo_net.scenario_text import scenario_text
 from sumo_net.zoo import build_zoo_course, zoo_courses, zoo_entries

@@ -16,8 +16,8 @@ from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 import numpy as np
 
 if TYPE_CHECKING:
-    from cosim.dynamics import VehicleParams
-    from cosim.track import Track
+    from cosim.scene.track import Track
+    from cosim.vehicle.dynamics import VehicleParams
 
 AGENT = "agent"  # the reserved name: actions come from the learner / caller, not a driver
 
@@ -47,7 +47,7 @@ class DriverView:
     """
 
     observation: np.ndarray  # (obs_dim,) float32
-    state: np.ndarray  # (7,) own state, columns of cosim.dynamics
+    state: np.ndarray  # (7,) own state, columns of cosim.vehicle.dynamics
     s_m: float  # own arc length along the track [m]
     d_m: float  # own lateral offset from the lane divider, + left [m]
     obstacles: np.ndarray  # (M, 5) x, y, yaw, length, width of static obstacles [m, rad]

@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Protocol, runtime_checkable
 import numpy as np
 
 if TYPE_CHECKING:
-    from cosim.world import WorldBatch
+    from cosim.world.batch import WorldBatch
 
 DEFAULT = "pygame"
 

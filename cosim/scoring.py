@@ -15,8 +15,8 @@ import numba
 import numpy as np
 
 from cosim.checkpoints import progress_step
-from cosim.dynamics import STEER, VX, VY
 from cosim.rewards import terms_step
+from cosim.vehicle.dynamics import STEER, VX, VY
 
 
 @numba.njit(cache=True)

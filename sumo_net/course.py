@@ -185,9 +185,9 @@ def drivability_problem(built: BuiltCourse) -> str | None:
     scenario `sumo_net.scenario_text` writes), or None if it is drivable."""
     from cosim.errors import NetworkError
     from cosim.scenario.schema import PhysicsConfig
-    from cosim.track import Track
-    from cosim.track_report import drivability_problem as problem
-    from cosim.vehicle import vehicle_params
+    from cosim.scene.track import Track
+    from cosim.scene.track_report import drivability_problem as problem
+    from cosim.vehicle.params import vehicle_params
 
     try:
         track = Track.from_net(built.net_file, built.route, start_s_m=5.0, finish_from_end_m=10.0)
@@ -221,7 +221,13 @@ def _cached_attempt(final: Path) -> int:
 
 
 # the modules whose verdict decides which draw of a seed is kept (`drivability_problem`)
-_CHECK_SOURCES = ("track.py", "lane_lines.py", "lane_plan.py", "track_report.py", "geometry.py")
+_CHECK_SOURCES = (
+    "scene/track.py",
+    "scene/lane_lines.py",
+    "scene/lane_plan.py",
+    "scene/track_report.py",
+    "scene/polyline.py",
+)
 
 
 @lru_cache(maxsize=1)

@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 from cosim.drivers import DriverContext
-from cosim.world_views import build_views
+from cosim.world.views import build_views
 
 REPO = Path(__file__).resolve().parents[1]
 SCENARIOS = REPO / "scenarios"

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from cosim.track import Track
+from cosim.scene.track import Track
 from sumo_net import build, design
 from sumo_net.design import Arc, Straight
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 
 from cosim.scenario.loader import load_scenario
-from cosim.track_report import track_report
+from cosim.scene.track_report import track_report
 
 
 def check_command(args: argparse.Namespace) -> int:

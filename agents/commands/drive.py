@@ -19,7 +19,7 @@ from cosim.scenario.schema import ScenarioConfig
 
 if TYPE_CHECKING:
     from agents.races import RaceResult
-    from cosim.world import WorldBatch
+    from cosim.world.batch import WorldBatch
 
 WINDOW = (960, 640)
 MINIMAP = (300, 110)

@@ -18,11 +18,11 @@ from typing import TYPE_CHECKING, Any
 from cosim.errors import ConfigError, CoopDriveError, SimulationError
 from cosim.scenario.loader import load_scenario
 from cosim.scenario.schema import ScenarioConfig
-from cosim.world import WorldBatch
+from cosim.world.batch import WorldBatch
 
 if TYPE_CHECKING:
     from agents.races import RaceResult
-    from cosim.track import Track
+    from cosim.scene.track import Track
 
 
 def _commit() -> str:
@@ -48,7 +48,7 @@ def check_scenario(cfg: ScenarioConfig, gui: bool = False) -> WorldBatch:
         )
     probe = WorldBatch(cfg, 1)  # validates (driver 'agent': the caller acts); no SUMO yet
     if cfg.population is not None:
-        from cosim.world_checks import check_driver_options
+        from cosim.world.checks import check_driver_options
 
         try:
             people = participants(cfg)

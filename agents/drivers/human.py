@@ -43,8 +43,8 @@ import numpy as np
 
 from agents.drivers.human_params import HumanParams, human_params_from_options, lane_keeping_params
 from agents.drivers.lane_keeping import LaneKeepingDriver
-from cosim import dynamics
 from cosim.drivers import DriverContext, DriverView
+from cosim.vehicle import dynamics
 
 BORDER_MARGIN_M = 0.3  # least planned gap between the car's side and a border [m]
 RESTART_JUMP_M = 10.0  # a backward jump of s this large means a restart after a crash [m]

@@ -5,13 +5,13 @@ copies, and the base of the human-driver models. It reads privileged state (the 
 own pose, the obstacles) the way a human reads the road, and drives the same car through
 the same (steer, throttle) interface as the AVs.
 
-- **Path**: the assigned lane's drivable line (`cosim.lane_plan`: the lane centre, its sharp
+- **Path**: the assigned lane's drivable line (`cosim.scene.lane_plan`: the lane centre, its sharp
   vertices rounded within the lane, as on OSM-like polylines); a box in that lane within the
   preview distance shifts the target onto the other lane's line from `swerve_before_m`
   before the box to `swerve_after_m` after it, with a smooth (cosine) transition.
 - **Steering**: pure pursuit towards the path point `lookahead_s * speed +
   lookahead_min_m` ahead (arc length), delta = atan(2 L sin(alpha) / l_d), scaled by
-  1 + K v^2 / L for the tyres' understeer (K from `cosim.tyre`).
+  1 + K v^2 / L for the tyres' understeer (K from `cosim.vehicle.tyre`).
 - **Speed**: v(s) = sqrt(a_lat / |kappa(s)|) on the line's curvature (either direction,
   either lane) capped at the top speed, with `lateral_accel_fraction` of the friction
   limit; a backward pass limits it to what braking at `brake_accel_fraction` of the friction
@@ -34,10 +34,10 @@ from typing import Any
 
 import numpy as np
 
-from cosim import dynamics
 from cosim.drivers import DriverContext, DriverView
-from cosim.lane_plan import G_MPS2, ideal_lap_time_s, lane_plan, speed_profile
-from cosim.tyre import understeer_gradient_rad_s2_per_m
+from cosim.scene.lane_plan import G_MPS2, ideal_lap_time_s, lane_plan, speed_profile
+from cosim.vehicle import dynamics
+from cosim.vehicle.tyre import understeer_gradient_rad_s2_per_m
 
 __all__ = [
     "G_MPS2",

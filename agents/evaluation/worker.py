@@ -115,7 +115,7 @@ def _maybe_crash(cell: Cell, seed: int, race: int, out_dir: str | None) -> None:
 
 
 def _world_for(cell: Cell, participant: int) -> Any:
-    from cosim.world import WorldBatch
+    from cosim.world.batch import WorldBatch
 
     wanted = (cell.key, participant)
     if _WORLD["id"] != wanted:

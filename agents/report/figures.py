@@ -17,7 +17,7 @@ from agents.races import RaceResult
 from agents.report import ResultSet
 from agents.report.conditions import SafePoint, SweepPoint
 from agents.stats import wilson_interval
-from cosim.track import Track
+from cosim.scene.track import Track
 
 AV_COLOUR = "#d62728"  # paper Figure 5: the AV is the red line
 HUMAN_COLOUR = "#1f5fd6"  # ... the best HDV the blue one
@@ -207,7 +207,7 @@ def figure5(out: Path, matrix_file: Path, rs: ResultSet) -> tuple[Path | None, s
     from agents.evaluation.worker import cell_config, race_plan
     from agents.races import run_race
     from agents.report.human_tables import best_participant, human_record
-    from cosim.world import WorldBatch
+    from cosim.world.batch import WorldBatch
 
     cells = {c.label: c for c in load_matrix(matrix_file).cells}
     if "solo_humans" not in cells or "stage1_blue_solo" not in cells:

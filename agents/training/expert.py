@@ -1,7 +1,7 @@
 """The expert for imitation: a lane-keeping driver per world, shadowing the trainee.
 
 DAgger asks the expert what it would do in the states the learner visits; the expert
-reads the same privileged view a scripted driver gets (cosim.world_views).
+reads the same privileged view a scripted driver gets (cosim.world.views).
 """
 
 from __future__ import annotations
@@ -10,8 +10,8 @@ import numpy as np
 
 from agents.drivers.lane_keeping import LaneKeepingDriver
 from cosim.drivers import DriverContext
-from cosim.world import WorldBatch
-from cosim.world_views import build_views
+from cosim.world.batch import WorldBatch
+from cosim.world.views import build_views
 
 
 class ExpertPanel:

@@ -15,7 +15,6 @@ from pathlib import Path
 
 import numpy as np
 
-from cosim.courses import episode_course_seed, is_distribution, with_course, world_course_seed
 from cosim.envs.common import (
     action_array,
     action_space,
@@ -24,7 +23,8 @@ from cosim.envs.common import (
     vehicle_info,
 )
 from cosim.scenario.schema import ScenarioConfig
-from cosim.world import WorldBatch
+from cosim.scene.courses import episode_course_seed, is_distribution, with_course, world_course_seed
+from cosim.world.batch import WorldBatch
 
 
 class BatchedCore:

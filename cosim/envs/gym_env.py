@@ -26,7 +26,6 @@ import gymnasium as gym
 import numpy as np
 from gymnasium.envs.registration import EnvSpec
 
-from cosim.courses import episode_course_seed, is_distribution, with_course, world_course_seed
 from cosim.drivers import AGENT
 from cosim.envs.common import (
     action_array,
@@ -37,7 +36,8 @@ from cosim.envs.common import (
 )
 from cosim.envs.registration import ENTRY_POINT, GENERIC_ID
 from cosim.scenario.schema import ScenarioConfig
-from cosim.world import WorldBatch
+from cosim.scene.courses import episode_course_seed, is_distribution, with_course, world_course_seed
+from cosim.world.batch import WorldBatch
 
 _owner: weakref.ref | None = None  # the env whose world holds this process's SUMO
 

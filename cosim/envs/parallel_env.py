@@ -22,7 +22,7 @@ from cosim.envs.common import (
     vehicle_info,
 )
 from cosim.scenario.schema import ScenarioConfig
-from cosim.world import WorldBatch
+from cosim.world.batch import WorldBatch
 
 
 class CoopDriveParallelEnv(ParallelEnv):

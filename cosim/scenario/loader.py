@@ -100,7 +100,7 @@ def load_scenario(path: str | Path, overrides: Mapping[str, Any] | None = None) 
         if gen_file == net_file or gen_file != ctx.file:
             raise ctx.fail("track.generator", "give either net + route or a generator, not both")
         cfg = replace(cfg, track=replace(cfg.track, net=None, route=()))
-    from cosim.courses import resolve_generator
+    from cosim.scene.courses import resolve_generator
 
     return resolve_generator(cfg)
 

@@ -59,7 +59,7 @@ def _compiled_kernels() -> None:
     """Build one world first: on a fresh clone numba compiles its kernels (seconds) then,
     and that must not count against the time limits below."""
     from cosim.scenario.loader import load_scenario
-    from cosim.world import WorldBatch
+    from cosim.world.batch import WorldBatch
 
     WorldBatch(load_scenario(STAGE4), 1, agents=())
 

@@ -11,7 +11,7 @@ import track_courses as tc
 from conftest import STAGE1
 
 from agents.cli import main
-from cosim.track import Track
+from cosim.scene.track import Track
 from sumo_net.design import Arc, Straight
 
 

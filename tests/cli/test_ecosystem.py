@@ -143,7 +143,7 @@ def test_sumo_args_and_gui_delay() -> None:
 
     from agents.commands.run import with_gui_delay
     from cosim.scenario.loader import load_scenario
-    from cosim.sumo_outputs import output_args, sumo_option_args
+    from cosim.sumo.outputs import output_args, sumo_option_args
 
     cfg = load_scenario(STAGE1)
     assert sumo_option_args(cfg.sumo) == ()  # plain SUMO never gets --delay

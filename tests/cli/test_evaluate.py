@@ -121,7 +121,7 @@ def test_matrix_json_and_summary_agree_with_the_rows(small_run) -> None:
 def test_a_race_equals_the_same_race_run_here(small_run, closer) -> None:
     """The worker's row is the race `run_race` gives in this process (seed from identity)."""
     from agents.evaluation.worker import cell_config
-    from cosim.world import WorldBatch
+    from cosim.world.batch import WorldBatch
 
     _, _, _, out = small_run
     cell = load_matrix(SMALL).cells[1]

@@ -11,7 +11,7 @@ from conftest import STAGE4, write_scenario
 from agents.cli import main
 from cosim.envs.gym_env import CoopDriveEnv
 from cosim.scenario.loader import load_scenario
-from cosim.world import WorldBatch
+from cosim.world.batch import WorldBatch
 
 N_STEPS = 600
 

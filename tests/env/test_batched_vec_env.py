@@ -7,7 +7,7 @@ import pytest
 from conftest import NO_JITTER, STAGE1, STAGE4, write_scenario
 
 from agents.vec_env import BatchedVecEnv
-from cosim import dynamics
+from cosim.vehicle import dynamics
 
 OBS_DIM = 37
 

@@ -242,7 +242,7 @@ def test_one_live_simulation_per_process(closer) -> None:
 def test_env_recovers_after_a_failed_start(closer) -> None:
     """A live world that is not an env is never taken over: the env's start fails."""
     from cosim.scenario.loader import load_scenario
-    from cosim.world import WorldBatch
+    from cosim.world.batch import WorldBatch
 
     first = closer(WorldBatch(load_scenario(STAGE1), 1, agents=("blue",)))
     second = closer(CoopDriveEnv(STAGE1))

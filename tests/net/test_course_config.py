@@ -7,11 +7,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cosim.courses import world_course_seed
 from cosim.envs.gym_env import CoopDriveEnv
 from cosim.errors import ConfigError
 from cosim.scenario.loader import load_scenario
-from cosim.track import Track
+from cosim.scene.courses import world_course_seed
+from cosim.scene.track import Track
 
 BASE = Path(__file__).resolve().parents[2] / "scenarios" / "base_urban_track.toml"
 CAR = '\n[[vehicles]]\nname = "blue"\nlane = "right"\n'

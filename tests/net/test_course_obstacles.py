@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 from agents.cli import main
-from cosim.layout import Slots, draw_layout
-from cosim.obstacle_slots import junction_spans_m
 from cosim.scenario.loader import load_scenario
-from cosim.world import WorldBatch
+from cosim.world.batch import WorldBatch
+from cosim.world.layout import Slots, draw_layout
+from cosim.world.obstacle_slots import junction_spans_m
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from osm_fixture import write_osm

@@ -11,7 +11,7 @@ import pytest
 from agents.cli import main
 from cosim.errors import NetworkError
 from cosim.scenario.loader import load_scenario
-from cosim.track import Track
+from cosim.scene.track import Track
 from sumo_net.course import cache_key, generate_course
 from sumo_net.generator import GeneratorParams
 

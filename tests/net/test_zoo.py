@@ -31,12 +31,12 @@ def test_zoo_lists_seeds(capsys) -> None:
 
 @pytest.mark.slow
 def test_every_test_course_builds_and_drives_as_a_track(tmp_path: Path, monkeypatch) -> None:
-    from cosim.track import Track
+    from cosim.scene.track import Track
 
     monkeypatch.setenv("COOPDRIVE_CACHE", str(tmp_path))
     from cosim.scenario.schema import PhysicsConfig
-    from cosim.track_report import drivability_problem
-    from cosim.vehicle import vehicle_params
+    from cosim.scene.track_report import drivability_problem
+    from cosim.vehicle.params import vehicle_params
 
     car = vehicle_params(PhysicsConfig())
     for c in zoo_courses("test"):

@@ -1,4 +1,4 @@
-"""Short real SUMO runs of cosim.sumo_bridge on a small network built in the fixture."""
+"""Short real SUMO runs of cosim.sumo.bridge on a small network built in the fixture."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from cosim.errors import NetworkError, SimulationError
-from cosim.sumo_bridge import SumoBridge, sumo_binary, validate_network
+from cosim.sumo.bridge import SumoBridge, sumo_binary, validate_network
 
 LANE_W = 3.5  # [m]
 R_CURVE = 50.0  # [m] radius of the left curve e1 (centre line), centre at (300, 50)
@@ -402,7 +402,7 @@ def test_gui_without_display(net_file: Path, monkeypatch: pytest.MonkeyPatch) ->
 
 def test_gui_path_runs_through_traci(net_file: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     # the traci code path, with the plain `sumo` binary standing in for sumo-gui
-    import cosim.sumo_bridge as sb
+    import cosim.sumo.bridge as sb
 
     monkeypatch.setenv("DISPLAY", ":0")
     monkeypatch.setattr(sb, "sumo_binary", lambda name="sumo": sumo_binary("sumo"))

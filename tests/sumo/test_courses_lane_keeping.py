@@ -18,8 +18,8 @@ import track_courses as tc
 from agents.drivers.lane_keeping import LaneKeepingParams, ideal_lap_s
 from agents.races import run_races
 from cosim.scenario.loader import load_scenario
-from cosim.track import Track, load_track
-from cosim.vehicle import vehicle_params
+from cosim.scene.track import Track, load_track
+from cosim.vehicle.params import vehicle_params
 
 LAP_SLACK = 1.15  # a lap may take at most this times the planner's ideal
 # a known miss of the lap goal (no crash): the lane changes round 3 boxes in the chicane

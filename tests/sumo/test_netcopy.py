@@ -1,4 +1,4 @@
-"""cosim.netcopy: disjoint, shifted, prefixed copies of a network, checked with sumolib and SUMO."""
+"""cosim.sumo.netcopy: disjoint, shifted, prefixed copies of a network (sumolib and SUMO)."""
 
 from __future__ import annotations
 
@@ -11,8 +11,8 @@ import pytest
 import sumolib
 
 from cosim.errors import NetworkError
-from cosim.netcopy import ReplicatedNet, default_cache_dir, replicate_network
-from cosim.sumo_bridge import SumoBridge, sumo_binary
+from cosim.sumo.bridge import SumoBridge, sumo_binary
+from cosim.sumo.netcopy import ReplicatedNet, default_cache_dir, replicate_network
 
 
 @pytest.fixture(scope="module")

@@ -9,7 +9,7 @@ from conftest import NO_JITTER, STAGE1, write_scenario
 
 from cosim.errors import ConfigError
 from cosim.scenario.loader import load_scenario
-from cosim.world import WorldBatch
+from cosim.world.batch import WorldBatch
 
 TRAFFIC = (
     NO_JITTER

@@ -8,14 +8,14 @@ import numpy as np
 import pytest
 from conftest import STAGE4, write_scenario
 
-from cosim import dynamics
 from cosim.scenario.loader import load_scenario
-from cosim.sensors import cast_rays, rectangle_corners
-from cosim.sumo_coords import front_bumper_to_centre, sumo_angle_deg_to_yaw
-from cosim.sumo_sync import SumoCars
-from cosim.vehicle import vehicle_params
-from cosim.world import WorldBatch
-from cosim.world_geometry import KIND_CONTROLLED, KIND_OBSTACLE, KIND_SUMO, SceneGeometry
+from cosim.scene.rays import cast_rays, rectangle_corners
+from cosim.scene.shapes import KIND_CONTROLLED, KIND_OBSTACLE, KIND_SUMO, SceneGeometry
+from cosim.sumo.coords import front_bumper_to_centre, sumo_angle_deg_to_yaw
+from cosim.sumo.sync import SumoCars
+from cosim.vehicle import dynamics
+from cosim.vehicle.params import vehicle_params
+from cosim.world.batch import WorldBatch
 
 HEAVY = """
 [[traffic.vtypes]]

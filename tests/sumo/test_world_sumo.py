@@ -10,11 +10,11 @@ import numpy as np
 import pytest
 from conftest import NO_JITTER, STAGE1, LaneKeepingPilot, write_scenario
 
-from cosim import dynamics
 from cosim.rewards import CRASH_NONE
 from cosim.scenario.loader import load_scenario
-from cosim.sumo_sync import HUMAN_TYPE
-from cosim.world import WorldBatch
+from cosim.sumo.sync import HUMAN_TYPE
+from cosim.vehicle import dynamics
+from cosim.world.batch import WorldBatch
 
 AHEAD = 7  # index of the straight-ahead ray in the default layout
 

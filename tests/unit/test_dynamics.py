@@ -8,8 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from cosim import dynamics as dyn
-from cosim.dynamics import (
+from cosim.vehicle import dynamics as dyn
+from cosim.vehicle.dynamics import (
     STATE_DIM,
     STEER,
     VX,

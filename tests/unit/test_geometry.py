@@ -1,11 +1,11 @@
-"""cosim.geometry against analytic values: arcs, circles, an L-shaped polyline."""
+"""cosim.scene.polyline against analytic values: arcs, circles, an L-shaped polyline."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from cosim import geometry as geo
+from cosim.scene import polyline as geo
 
 
 def _circle(radius: float, n: int, ccw: bool = True, span_rad: float = np.pi) -> np.ndarray:

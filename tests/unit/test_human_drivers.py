@@ -29,8 +29,8 @@ from agents.races import run_races
 from cosim.drivers import DriverContext, DriverView, available_drivers, make_driver
 from cosim.scenario.loader import load_scenario
 from cosim.scenario.schema import PhysicsConfig
-from cosim.track import load_track
-from cosim.vehicle import vehicle_params
+from cosim.scene.track import load_track
+from cosim.vehicle.params import vehicle_params
 from sumo_net import build, design
 
 DT = 0.1

@@ -11,7 +11,9 @@ from conftest import REPO
 
 from agents.cli import main
 from agents.training.config import load_curriculum
-from cosim.layout import (
+from cosim.scenario.loader import load_scenario
+from cosim.scenario.schema import ObstacleConfig
+from cosim.world.layout import (
     HELDOUT_SEED,
     VALIDATION_SEED,
     draw_layout,
@@ -19,8 +21,6 @@ from cosim.layout import (
     layout_key,
     validation_layouts,
 )
-from cosim.scenario.loader import load_scenario
-from cosim.scenario.schema import ObstacleConfig
 
 CURRICULA = [
     REPO / "scenarios" / "curriculum.toml",

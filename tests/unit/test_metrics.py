@@ -15,7 +15,7 @@ from agents.metrics import (
     pair_safety,
     time_to_collision,
 )
-from cosim.track import load_track
+from cosim.scene.track import load_track
 from sumo_net import build, design
 
 

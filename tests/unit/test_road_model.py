@@ -14,11 +14,11 @@ import numpy as np
 import pytest
 import track_courses as tc
 
-from cosim import geometry as geo
-from cosim import lane_lines as lines
-from cosim.dynamics import VehicleParams
-from cosim.lane_plan import lane_plan
-from cosim.track import Track, load_track
+from cosim.scene import lane_lines as lines
+from cosim.scene import polyline as geo
+from cosim.scene.lane_plan import lane_plan
+from cosim.scene.track import Track, load_track
+from cosim.vehicle.dynamics import VehicleParams
 from sumo_net import build, design
 from sumo_net.design import Arc, Straight
 

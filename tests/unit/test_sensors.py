@@ -8,14 +8,14 @@ import time
 import numpy as np
 import pytest
 
-from cosim.sensors import (
+from cosim.scene.grid import SegmentGrid
+from cosim.scene.rays import (
     DEFAULT_RAY_ANGLES_DEG,
     HIT_NONE,
     HIT_STATIC,
     cast_rays,
     rectangle_corners,
 )
-from cosim.spatial import SegmentGrid
 
 NO_RECTS = np.zeros((0, 4, 2))
 NO_IDS = np.zeros(0, dtype=np.int64)

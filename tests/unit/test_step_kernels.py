@@ -6,11 +6,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cosim import checkpoints, dynamics, rewards, scoring
-from cosim.actions import clip_finite
+from cosim import checkpoints, rewards, scoring
 from cosim.observation import fill_own_payload
 from cosim.scenario.schema import RewardConfig
-from cosim.world_geometry import KIND_CONTROLLED, KIND_OBSTACLE, KIND_SUMO, _crash_codes
+from cosim.scene.shapes import KIND_CONTROLLED, KIND_OBSTACLE, KIND_SUMO, _crash_codes
+from cosim.vehicle import dynamics
+from cosim.vehicle.actions import clip_finite
 
 B, V = 3, 2
 N = B * V

@@ -1,4 +1,4 @@
-"""cosim.track on the urban track and on networks this file builds itself with our builder."""
+"""cosim.scene.track on the urban track and on networks this file builds itself with our builder."""
 
 from __future__ import annotations
 
@@ -8,9 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cosim import geometry as geo
 from cosim.errors import NetworkError
-from cosim.track import Track, load_track
+from cosim.scene import polyline as geo
+from cosim.scene.track import Track, load_track
 from sumo_net import build, design
 
 ROUTE = tuple(design.route())

@@ -10,7 +10,7 @@ import numpy as np
 
 from agents.plots import overview_width_in, path_with_breaks, plot_trajectories
 from agents.races import LapRecord, RaceResult
-from cosim.track import load_track
+from cosim.scene.track import load_track
 from sumo_net import build, design
 
 

@@ -8,12 +8,12 @@ import numpy as np
 import pytest
 from conftest import NO_JITTER, STAGE1, STAGE4, write_scenario
 
-from cosim import dynamics
 from cosim.observation import POSITION_SCALE_M, ObservationLayout, build_observations
 from cosim.scenario.loader import load_scenario
 from cosim.scenario.schema import V2VConfig
 from cosim.v2v import V2VChannel, links_for
-from cosim.world import WorldBatch
+from cosim.vehicle import dynamics
+from cosim.world.batch import WorldBatch
 
 NAMES = ("a", "b")
 

@@ -11,9 +11,9 @@ from functools import lru_cache
 
 import numpy as np
 
-from cosim import geometry as geo
-from cosim import lane_lines as lines
-from cosim.track import Track
+from cosim.scene import lane_lines as lines
+from cosim.scene import polyline as geo
+from cosim.scene.track import Track
 
 G_MPS2 = 9.81
 LINE_MARGIN_M = 0.3  # the drivable line keeps the car this far inside its lane [m]

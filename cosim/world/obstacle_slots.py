@@ -13,8 +13,8 @@ from typing import Any
 
 import numpy as np
 
-from cosim.layout import Slots
-from cosim.track import Track
+from cosim.scene.track import Track
+from cosim.world.layout import Slots
 
 MARGIN_M = 1.0  # [m] extra space kept between a box's end and a junction
 

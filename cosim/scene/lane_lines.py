@@ -22,7 +22,7 @@ import math
 import numba
 import numpy as np
 
-from cosim import geometry as geo
+from cosim.scene import polyline as geo
 
 SHARP_TURN_DEG = 10.0  # a vertex turning more than this is a corner, however long its segments
 JOG_TOL_M = 0.15  # gentle vertices this close to their neighbours' chord are driven straight

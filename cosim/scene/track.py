@@ -21,9 +21,9 @@ from typing import Any
 import numba
 import numpy as np
 
-from cosim import geometry as geo
-from cosim import lane_lines as lines
 from cosim.errors import NetworkError
+from cosim.scene import lane_lines as lines
+from cosim.scene import polyline as geo
 
 PROJECT_WINDOW = 50  # local projection search: segments either side of the hint
 _JOIN_TOL_M = 1e-3  # points closer than this are merged when lane pieces are chained [m]

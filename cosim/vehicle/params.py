@@ -5,8 +5,8 @@ from __future__ import annotations
 import math
 from dataclasses import replace
 
-from cosim.dynamics import VehicleParams
 from cosim.scenario.schema import PhysicsConfig
+from cosim.vehicle.dynamics import VehicleParams
 
 
 def vehicle_params(physics: PhysicsConfig) -> VehicleParams:

@@ -1,6 +1,6 @@
 """The SUMO bridge's data types, constants and helpers that need no libsumo.
 
-`validate_network` and `sumo_binary` are re-exported by `cosim.sumo_bridge`.
+`validate_network` and `sumo_binary` are re-exported by `cosim.sumo.bridge`.
 """
 
 from __future__ import annotations

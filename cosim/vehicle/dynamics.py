@@ -14,7 +14,7 @@ import numba
 import numpy as np
 import numpy.typing as npt
 
-from cosim.tyre import (
+from cosim.vehicle.tyre import (
     G_MPS2,
     TyreParams,
     axle_forces,

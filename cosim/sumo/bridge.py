@@ -21,7 +21,7 @@ from types import ModuleType, TracebackType
 from typing import Any
 
 from cosim.errors import SimulationError
-from cosim.sumo_types import (
+from cosim.sumo.types import (
     CF_TEMPLATE_PREFIX,
     VTYPE_PARAM_SETTERS,
     ControlledRecord,
@@ -33,7 +33,7 @@ from cosim.sumo_types import (
     sumo_binary,
     validate_network,
 )
-from cosim.sumo_vehicles import (
+from cosim.sumo.vehicles import (
     CONTROLLED_SPEED_FACTOR,
     KEEP_ROUTE_FREE,
     LANE_CHANGE_MODE_CONTROLLED,
@@ -338,7 +338,7 @@ class SumoBridge(VehicleCommands):
     ) -> None:
         """Define (or update) a vehicle type copied from SUMO's default one.
 
-        `params` keys: see `cosim.sumo_types.VTYPE_PARAM_SETTERS` (accel, decel, tau, sigma,
+        `params` keys: see `cosim.sumo.types.VTYPE_PARAM_SETTERS` (accel, decel, tau, sigma,
         minGap, ...). `car_follow_model` (e.g. "IDM") is fixed when the type is created.
         """
         self._require_live()

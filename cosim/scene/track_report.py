@@ -11,10 +11,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cosim.dynamics import VehicleParams
-from cosim.lane_plan import lane_plan
-from cosim.track import Track
-from cosim.tyre import max_corner_speed_mps
+from cosim.scene.lane_plan import lane_plan
+from cosim.scene.track import Track
+from cosim.vehicle.dynamics import VehicleParams
+from cosim.vehicle.tyre import max_corner_speed_mps
 
 WIDTH_MARGIN_M = 0.2  # the road must be at least the car's width plus this [m]
 

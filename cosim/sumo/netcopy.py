@@ -24,7 +24,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from cosim.errors import NetworkError
-from cosim.sumo_types import sumo_binary, validate_network
+from cosim.sumo.types import sumo_binary, validate_network
 
 FORMAT_VERSION = 2  # bump when the copy algorithm changes: invalidates cached copies
 DEFAULT_GAP_M = 100.0  # [m] free space between neighbouring copies by default
@@ -265,7 +265,7 @@ def _copy_element(elem: ET.Element, kind: str, prefix: str, dx: float, dy: float
         if attrs is None:
             raise NetworkError(
                 f"netcopy cannot copy <{e.tag}> found in {path.name} (netconvert plain output); "
-                "extend cosim.netcopy._REWRITE"
+                "extend cosim.sumo.netcopy._REWRITE"
             )
         new = ET.Element(e.tag)
         for key, value in e.attrib.items():

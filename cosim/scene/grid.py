@@ -3,7 +3,7 @@
 The grid spans the segments' bounding box (padded by ``reach_m``); cell ``(ix, iy)`` has
 flat index ``iy * nx + ix`` and lists, in ``cell_items[cell_start[c]:cell_start[c + 1]]``,
 every segment that comes within ``reach_m`` of the cell's closed square. The ray caster
-(`cosim.sensors`) walks a ray through the cells it crosses and stops at the first cell
+(`cosim.scene.rays`) walks a ray through the cells it crosses and stops at the first cell
 holding a hit, so a small ``reach_m`` (a rounding margin) is all it needs; a larger one
 stays correct, only slower. Nothing lies outside the grid, so a query point outside it
 only needs the part of its ray (or box) that enters the grid.

@@ -1,9 +1,9 @@
 """SkyCar tyre parameters, the slip curve, axle forces and the grip limits derived from them.
 
-The jitted slip-curve and axle-force kernels live in ``cosim.dynamics`` next to the step
+The jitted slip-curve and axle-force kernels live in ``cosim.vehicle.dynamics`` next to the step
 kernel that inlines them (numba's on-disk cache only notices edits to the file of the
 function it caches, so a kernel and its jitted callees must share one file); the public
-functions here import them at call time, since ``cosim.dynamics`` imports this module.
+functions here import them at call time, since ``cosim.vehicle.dynamics`` imports this module.
 See ``docs/dynamics.md`` for the model and the sources of every number.
 """
 
@@ -17,7 +17,7 @@ import numpy as np
 import numpy.typing as npt
 
 if TYPE_CHECKING:
-    from cosim.dynamics import VehicleParams
+    from cosim.vehicle.dynamics import VehicleParams
 
 __all__ = [
     "G_MPS2",
@@ -183,7 +183,7 @@ def slip_curve(
     `asymptote_value` at `asymptote_slip` (zero slope), flat beyond; odd in `slip`.
     A scalar gives a float; an array gives an array of its shape.
     """
-    from cosim.dynamics import _slip_curve_array  # jitted next to the kernel (module doc)
+    from cosim.vehicle.dynamics import _slip_curve_array  # jitted next to the kernel (module doc)
 
     o = "slip_curve"
     require_range(o, "extremum_slip", extremum_slip, gt=0.0)
@@ -216,7 +216,7 @@ def axle_forces(
     `fx_demand_n`: drive (+) or brake (-) demand; `fy_pure_n`: the sideways curve's force at
     the current slip. `locked_mu` defaults to ``tyre.locked_wheel_mu``.
     """
-    from cosim.dynamics import _axle_forces  # jitted next to the kernel (module doc)
+    from cosim.vehicle.dynamics import _axle_forces  # jitted next to the kernel (module doc)
 
     require_range("axle_forces", "fz_n", fz_n, gt=0.0)
     mu_lk = tyre.locked_wheel_mu if locked_mu is None else locked_mu

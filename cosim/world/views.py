@@ -6,16 +6,16 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from cosim import dynamics
 from cosim.drivers import DriverView
+from cosim.vehicle import dynamics
 
 if TYPE_CHECKING:
-    from cosim.world import WorldBatch
+    from cosim.world.batch import WorldBatch
 
 
 def _others_of_world(world: WorldBatch, w: int) -> tuple[np.ndarray, np.ndarray]:
     """Rows (K, 6) x, y, yaw, length, width, speed of every vehicle of world w, and owners."""
-    from cosim.world import RACING
+    from cosim.world.batch import RACING
 
     sl = np.arange(w * world.V, (w + 1) * world.V)
     mine = sl[world.status[sl] == RACING]

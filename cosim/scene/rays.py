@@ -14,7 +14,7 @@ import math
 import numba
 import numpy as np
 
-from cosim.spatial import SegmentGrid, grid_kernel_args
+from cosim.scene.grid import SegmentGrid, grid_kernel_args
 
 HIT_NONE = -1
 HIT_STATIC = -2

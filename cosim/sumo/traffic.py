@@ -13,8 +13,8 @@ import math
 import numpy as np
 
 from cosim.scenario.schema import TrafficConfig
-from cosim.sumo_sync import SumoSync
-from cosim.track import Track
+from cosim.scene.track import Track
+from cosim.sumo.sync import SumoSync
 
 LANES = {"right": 0, "left": 1}
 

@@ -2,7 +2,7 @@
 `SegmentGrid`) and the other rectangles of the same world, on the geometry the rays see.
 
 All shapes are closed sets: touching counts as a collision. Rectangles are given by their
-corners (M, 4, 2) [m] in order around the rectangle (`cosim.sensors.rectangle_corners`).
+corners (M, 4, 2) [m] in order around the rectangle (`cosim.scene.rays.rectangle_corners`).
 """
 
 from __future__ import annotations
@@ -12,8 +12,8 @@ import math
 import numba
 import numpy as np
 
-from cosim.sensors import _F64, _I64, _as, _rect_circles
-from cosim.spatial import SegmentGrid, grid_kernel_args
+from cosim.scene.grid import SegmentGrid, grid_kernel_args
+from cosim.scene.rays import _F64, _I64, _as, _rect_circles
 
 _INF = math.inf
 

@@ -14,13 +14,13 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from cosim import dynamics
-from cosim.collisions import check_collisions, collide_into
 from cosim.rewards import CRASH_BORDER, CRASH_NONE, CRASH_OBSTACLE, CRASH_VEHICLE
-from cosim.sensors import cast_rays_into, fill_rectangle_corners, rectangle_corners
-from cosim.spatial import SegmentGrid
-from cosim.sumo_sync import SumoCars
-from cosim.track import Track
+from cosim.scene.collisions import check_collisions, collide_into
+from cosim.scene.grid import SegmentGrid
+from cosim.scene.rays import cast_rays_into, fill_rectangle_corners, rectangle_corners
+from cosim.scene.track import Track
+from cosim.sumo.sync import SumoCars
+from cosim.vehicle import dynamics
 
 KIND_CONTROLLED, KIND_OBSTACLE, KIND_SUMO = 0, 1, 2
 _HIDDEN = -1  # group of a rectangle nobody sees
