@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from agents.races import run_races
+from agents.runs.races import run_races
 from cosim.scenario.loader import load_scenario
 from cosim.scene.track import Track
 from sumo_net.generator import Kink, draw_course

@@ -10,8 +10,8 @@ writes its trip info of each race into sumo_out/.
 import sys
 from pathlib import Path
 
-from agents.races import run_races
-from agents.results_io import lap_table
+from agents.runs.races import run_races
+from agents.runs.results_io import lap_table
 from cosim.catalog import resolve_file
 from cosim.scenario.loader import load_scenario
 

@@ -2,7 +2,7 @@
 
     python examples/train_sb3.py [STEPS]       # default 20000 (a few minutes on 2 cores)
 
-One env per process (libsumo): for more, use SubprocVecEnv or agents.vec_env.BatchedVecEnv.
+One env per process (libsumo): for more, use SubprocVecEnv or agents.training.vec_env.BatchedVecEnv.
 """
 
 import sys

@@ -18,7 +18,7 @@ from cosim.scenario.loader import load_scenario
 from cosim.scenario.schema import ScenarioConfig
 
 if TYPE_CHECKING:
-    from agents.races import RaceResult
+    from agents.runs.races import RaceResult
     from cosim.world.batch import WorldBatch
 
 WINDOW = (960, 640)
@@ -62,7 +62,7 @@ class _Window:
 
     def __init__(self, cfg: ScenarioConfig, me: int, colours: tuple[str, ...], rays: bool,
                  period_s: float, laps: int):  # fmt: skip
-        from agents.render import Renderer, pygame
+        from agents.viz.render import Renderer, pygame
 
         pygame.display.init()
         self.pg = pygame
@@ -82,7 +82,7 @@ class _Window:
 
     def splash(self, text: str) -> None:
         """A plain screen with one line of text (while SUMO starts)."""
-        from agents.render import BACKGROUND
+        from agents.viz.render import BACKGROUND
 
         self.screen.fill(BACKGROUND)
         img = self.font.render(text, True, (40, 40, 40))
@@ -110,7 +110,12 @@ class _Window:
 
     def on_step(self, world: WorldBatch) -> None:
         """Draw the world after a step, handle events, wait for the next real-time tick."""
-        from agents.render import TrackLines, follow_camera, frame_from_world, whole_track_camera
+        from agents.viz.render import (
+            TrackLines,
+            follow_camera,
+            frame_from_world,
+            whole_track_camera,
+        )
 
         if self.track is None:
             self.track = TrackLines.from_track(world.track)
@@ -147,8 +152,8 @@ def drive_command(args: argparse.Namespace) -> int:
         replay_saver,
         write_results,
     )
-    from agents.plots import vehicle_colours
-    from agents.races import run_races
+    from agents.runs.races import run_races
+    from agents.viz.plots import vehicle_colours
 
     cfg = load_scenario(args.scenario)
     seed = cfg.seed if args.seed is None else args.seed
@@ -159,7 +164,7 @@ def drive_command(args: argparse.Namespace) -> int:
     cfg = keyboard_scenario(cfg, vehicle)
     refuse_agents(cfg, args.scenario, "`drive` needs a driver for every other vehicle")
     out = Path(args.out) if args.out else Path("runs") / f"drive_{cfg.name}"
-    from agents.run_store import check_out_folder, clear_out
+    from agents.runs.store import check_out_folder, clear_out
 
     check_out_folder(out)
     if not has_display():
@@ -179,7 +184,7 @@ def drive_command(args: argparse.Namespace) -> int:
     )
     save = replay_saver(out, cfg, probe, colour_map)
     done: list[RaceResult] = []
-    from agents.render import pygame
+    from agents.viz.render import pygame
 
     try:
         window = _Window(cfg, me, colours, args.rays, cfg.physics.control_dt_s / args.speed,

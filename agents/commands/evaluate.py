@@ -55,7 +55,7 @@ def evaluate_command(args: argparse.Namespace) -> int:
 
     from agents.evaluation.matrix import load_matrix
     from agents.evaluation.results import ResultStore, lock_folder, summarise_cells, summary_table
-    from agents.results_io import atomic_write_text, strict_json
+    from agents.runs.results_io import atomic_write_text, strict_json
 
     matrix = load_matrix(args.matrix)
     workers = matrix.workers if args.workers is None else args.workers
@@ -71,7 +71,7 @@ def evaluate_command(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else Path("runs") / "eval" / matrix.name
     if out.exists() and not out.is_dir():
         raise ConfigError("command line", "--out", f"{out} exists and is not a folder")
-    from agents.run_store import check_out_folder
+    from agents.runs.store import check_out_folder
 
     check_out_folder(out)
 

@@ -46,7 +46,7 @@ def write_gif(
     the number of frames written. `follow`: vehicle index to follow, None = whole track."""
     from PIL import Image
 
-    from agents.render import Renderer, follow_camera, surface_rgb, whole_track_camera
+    from agents.viz.render import Renderer, follow_camera, surface_rgb, whole_track_camera
 
     renderer = Renderer(size, rays=rays)
     import pygame
@@ -83,7 +83,7 @@ def gif_palette(colours: list[tuple[int, int, int]]):
     lookup maps every drawing colour to itself)."""
     from PIL import Image
 
-    from agents import render
+    from agents.viz import render
 
     hud = [tuple(round(c * 105 / 255) for c in base) for base in (render.BACKGROUND, render.ROAD)]
     fixed = [
@@ -108,8 +108,8 @@ def gif_palette(colours: list[tuple[int, int, int]]):
 
 def replay_command(args: argparse.Namespace) -> int:
     """Check the inputs, then render race --race of RESULTS into --out."""
-    from agents.render import ReplayFrames
-    from agents.replay_io import load_replay, replay_path
+    from agents.runs.replay_io import load_replay, replay_path
+    from agents.viz.render import ReplayFrames
 
     folder = Path(args.results)
     if not folder.is_dir():

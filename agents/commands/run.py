@@ -21,7 +21,7 @@ from cosim.scenario.schema import ScenarioConfig
 from cosim.world.batch import WorldBatch
 
 if TYPE_CHECKING:
-    from agents.races import RaceResult
+    from agents.runs.races import RaceResult
     from cosim.scene.track import Track
 
 
@@ -40,7 +40,7 @@ def check_scenario(cfg: ScenarioConfig, gui: bool = False) -> WorldBatch:
     """Every check that can run without SUMO: the scenario against its track, the drivers'
     options (each participant's too), obstacle placement, a display for --gui. Returns
     the (not started) world, for its track and settings."""
-    from agents.races import participants, with_participant
+    from agents.runs.races import participants, with_participant
 
     if gui and not os.environ.get("DISPLAY"):
         raise CoopDriveError(
@@ -65,7 +65,7 @@ def check_scenario(cfg: ScenarioConfig, gui: bool = False) -> WorldBatch:
 def check_total_races(cfg: ScenarioConfig, laps: int, where: str, field: str) -> int:
     """The races of a run (laps x participants); ConfigError beyond MAX_LAPS."""
     from agents.commands.limits import MAX_LAPS
-    from agents.races import participants
+    from agents.runs.races import participants
 
     groups = max(1, len(participants(cfg))) if cfg.population else 1
     total = laps * groups
@@ -81,7 +81,7 @@ def replay_saver(
     out: Path, cfg: ScenarioConfig, probe: WorldBatch, colours: dict[str, str]
 ) -> Callable[[RaceResult], None]:
     """A per-race callback writing ``out/replays/race_NNNN.npz`` (`coopdrive replay`)."""
-    from agents.replay_io import replay_path, save_replay
+    from agents.runs.replay_io import replay_path, save_replay
 
     def save(result: RaceResult) -> None:
         save_replay(
@@ -136,7 +136,7 @@ def run_meta(
 
 def write_tables(out: Path, results: list[RaceResult], meta: dict[str, Any]) -> None:
     """Write results.csv and results.json (atomically) for the races in `results`."""
-    from agents.results_io import atomic_write_text, results_csv, results_json
+    from agents.runs.results_io import atomic_write_text, results_csv, results_json
 
     atomic_write_text(out / "results.csv", results_csv(results))
     atomic_write_text(out / "results.json", results_json(results, meta))
@@ -157,8 +157,8 @@ def write_results(
 ) -> None:
     """Write results.csv, results.json and trajectories.png into `out`; print the per-lap
     table, the summary and what was written (shared by `run` and `drive`)."""
-    from agents.plots import plot_trajectories
-    from agents.results_io import lap_table, summary_text
+    from agents.runs.results_io import lap_table, summary_text
+    from agents.viz.plots import plot_trajectories
 
     meta = run_meta(cfg, scenario_file=scenario_file, laps=laps, seed=seed, meta_extra=meta_extra)
     write_tables(out, results, meta)
@@ -229,7 +229,7 @@ class _Plan:
 
 def _plan(args: argparse.Namespace) -> _Plan:
     """Every check of a run (scenario, options, output folder) before anything runs."""
-    from agents import run_store
+    from agents.runs import store as run_store
 
     cfg = load_scenario(args.scenario)
     default_laps = cfg.population.laps_per_participant if cfg.population else cfg.laps
@@ -258,8 +258,8 @@ def _plan(args: argparse.Namespace) -> _Plan:
 
 def run_command(args: argparse.Namespace) -> int:
     """Validate everything (the output folder too), then race, storing each race as it
-    ends, then write the outputs from the stored races (`agents.run_store`)."""
-    from agents import run_store
+    ends, then write the outputs from the stored races (`agents.runs.store`)."""
+    from agents.runs import store as run_store
 
     plan = _plan(args)
     cfg, out = plan.cfg, plan.out
@@ -283,7 +283,7 @@ def run_command(args: argparse.Namespace) -> int:
     log = logging.getLogger("coopdrive")  # -v shows these
     log.info("scenario file %s, output folder %s", cfg.file, out)
     log.info("SUMO options %s, outputs %s", dict(cfg.sumo.options), list(cfg.sumo.outputs))
-    from agents.plots import vehicle_colours
+    from agents.viz.plots import vehicle_colours
 
     colours = vehicle_colours(list(cfg.vehicle_names), {v.name: v.color for v in cfg.vehicles})
     meta = run_meta(cfg, scenario_file=identity["scenario_file"], laps=plan.laps, seed=plan.seed)
@@ -309,8 +309,8 @@ def _race(
     failure the stored races stay (and the tables hold them) and the error goes on."""
     from tqdm import tqdm
 
-    from agents import run_store
-    from agents.races import run_races
+    from agents.runs import store as run_store
+    from agents.runs.races import run_races
 
     cfg, out, total = plan.cfg, plan.out, plan.total
     save = replay_saver(out, cfg, plan.probe, colours)

@@ -335,7 +335,7 @@ def build_cell(raw: dict[str, Any], ctx: Context) -> Cell:
     """Validate one cell against its scenario (models, overrides, population, drivers, the
     policies' observation size) and give it its stable key; nothing starts SUMO."""
     from agents.commands.run import check_scenario
-    from agents.races import participants
+    from agents.runs.races import participants
     from agents.training.evaluation import with_policies
 
     overrides = copy.deepcopy(raw["overrides"])

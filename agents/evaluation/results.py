@@ -21,7 +21,7 @@ from typing import IO, Any
 
 import numpy as np
 
-from agents.races import LapRecord, RaceResult
+from agents.runs.races import LapRecord, RaceResult
 from cosim.errors import CoopDriveError
 
 Identity = tuple[str, int, int]  # (cell key, seed, race)
@@ -170,7 +170,7 @@ def _race_result(row: dict[str, Any]) -> RaceResult:
 def summarise_cells(matrix: Any, rows: dict[Identity, dict[str, Any]]) -> dict[str, Any]:
     """``summary.json``: per cell (matrix order) the races done, failed, accidents with a
     95 % Wilson interval, per-vehicle crashed laps / wins / lap times, metric totals."""
-    from agents.results_io import summarise
+    from agents.runs.results_io import summarise
 
     cells = []
     for cell in matrix.cells:

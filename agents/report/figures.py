@@ -12,11 +12,11 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from agents.plots import draw_boxes, draw_track
-from agents.races import RaceResult
 from agents.report import ResultSet
 from agents.report.conditions import SafePoint, SweepPoint
-from agents.stats import wilson_interval
+from agents.runs.races import RaceResult
+from agents.runs.stats import wilson_interval
+from agents.viz.plots import draw_boxes, draw_track
 from cosim.scene.track import Track
 
 AV_COLOUR = "#d62728"  # paper Figure 5: the AV is the red line
@@ -205,8 +205,8 @@ def figure5(out: Path, matrix_file: Path, rs: ResultSet) -> tuple[Path | None, s
     evaluated matrix (its cells rebuild the scenarios). Returns (PNG or None, a note)."""
     from agents.evaluation.matrix import load_matrix
     from agents.evaluation.worker import cell_config, race_plan
-    from agents.races import run_race
     from agents.report.human_tables import best_participant, human_record
+    from agents.runs.races import run_race
     from cosim.world.batch import WorldBatch
 
     cells = {c.label: c for c in load_matrix(matrix_file).cells}

@@ -1,6 +1,6 @@
 """The paper's tables from a `ResultSet`, ours beside the paper's, as Markdown and CSV.
 
-Every rate carries a 95 % Wilson interval (`agents.stats.wilson_interval`); comparisons
+Every rate carries a 95 % Wilson interval (`agents.runs.stats.wilson_interval`); comparisons
 of two conditions use the pooled two-proportion z-test (`two_proportion_p_value`) at
 alpha 0.05. A "lap" is one race of one vehicle; a race with any crash is an accident.
 """
@@ -15,7 +15,7 @@ from typing import Any
 
 from agents.report import Race, ResultSet
 from agents.report import paper as pub
-from agents.stats import two_proportion_p_value, wilson_interval
+from agents.runs.stats import two_proportion_p_value, wilson_interval
 
 ALPHA = 0.05
 STAGE_LABELS = ("stage2_no_v2v", "stage3_one_way", "stage4_two_way")

@@ -71,7 +71,7 @@ def evaluate_policies(
     scenario: str, policies: dict[str, str], trainee: str, laps: int, seed: int
 ) -> dict[str, Any]:
     """Races of `scenario` with these policies; the trainee's crash-free share and more."""
-    from agents.races import run_races
+    from agents.runs.races import run_races
     from cosim.scenario.loader import load_scenario
 
     cfg = with_policies(load_scenario(scenario), {k: Path(v) for k, v in policies.items()})

@@ -4,7 +4,7 @@ libsumo allows one simulation per process; B worlds share it, each on its own co
 the network, so a single process steps B episodes at once without subprocesses. The
 semantics follow stable-baselines3's `VecEnv`: a world whose episode ends is reset at
 once and its last observation is returned in ``info["terminal_observation"]``.
-The SB3 adapter (which imports stable-baselines3) lives in `agents.vec_env`.
+The SB3 adapter (which imports stable-baselines3) lives in `agents.training.vec_env`.
 A scenario that draws its course uses one course for all B worlds (``course_index``
 picks it for ``draw = "world"``; ``draw = "episode"`` redraws it at each full reset).
 """

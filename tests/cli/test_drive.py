@@ -12,8 +12,8 @@ import pytest
 from conftest import STAGE1, STAGE4, write_scenario
 
 from agents.cli import main
-from agents.keyboard import KeyboardDriver, key_targets, make_keyboard, use_key_source
-from agents.replay_io import load_replay, replay_path
+from agents.drivers.keyboard import KeyboardDriver, key_targets, make_keyboard, use_key_source
+from agents.runs.replay_io import load_replay, replay_path
 from cosim.drivers import make_driver
 from cosim.errors import CoopDriveError
 
@@ -48,7 +48,7 @@ def test_key_mapping() -> None:
 def test_pygame_keys_maps_arrows_and_wasd(monkeypatch) -> None:
     import pygame
 
-    from agents import keyboard
+    from agents.drivers import keyboard
 
     pygame.display.quit()
     with pytest.raises(CoopDriveError, match="coopdrive drive"):  # no window: `run` refuses

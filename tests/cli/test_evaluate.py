@@ -17,8 +17,8 @@ from agents.cli import main
 from agents.evaluation.matrix import load_matrix
 from agents.evaluation.results import ResultStore
 from agents.policy_io import PolicyWeights, save_policy
-from agents.races import race_seeds, run_race
-from agents.stats import wilson_interval
+from agents.runs.races import race_seeds, run_race
+from agents.runs.stats import wilson_interval
 from cosim.errors import CoopDriveError
 
 MATRICES = DATA / "matrices"
@@ -130,7 +130,7 @@ def test_a_race_equals_the_same_race_run_here(small_run, closer) -> None:
     res = run_race(world, 2, race_seeds(1, 3)[2], record=True)
     assert [vars(x) for x in res.records] == row["records"]
     assert (res.winner, res.accident) == (row["winner"], row["accident"])
-    metrics = pytest.importorskip("agents.metrics")
+    metrics = pytest.importorskip("agents.runs.metrics")
     if hasattr(metrics, "pair_safety") and not hasattr(metrics, "race_metrics"):
         ttc, calls = metrics.pair_safety(res.trajectories["blue"], res.trajectories["red"])
         assert row["metrics"]["close_calls"] == calls
@@ -320,7 +320,7 @@ def test_population_override_numbers_races_like_run(tmp_path) -> None:
 def test_population_races_are_the_races_of_coopdrive_run(tmp_path) -> None:
     """A worker runs each participant's races, numbered and seeded as `run_races` does."""
     from agents.evaluation.worker import cell_config, close_world, run_task
-    from agents.races import run_races
+    from agents.runs.races import run_races
 
     path = small_variant(tmp_path)
     text = path.read_text().replace("races = 3", "races = 1")

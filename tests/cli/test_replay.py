@@ -10,7 +10,7 @@ from conftest import STAGE4, write_scenario
 from PIL import Image
 
 from agents.cli import main
-from agents.render import (
+from agents.viz.render import (
     BACKGROUND,
     OBSTACLE,
     ROAD,
@@ -22,7 +22,7 @@ from agents.render import (
     follow_camera,
 )
 
-BLUE = (0x1F, 0x5F, 0xD6)  # agents.plots.PAPER_COLOURS
+BLUE = (0x1F, 0x5F, 0xD6)  # agents.viz.plots.PAPER_COLOURS
 RED = (0xD6, 0x27, 0x28)
 LIMIT_S = 20.0  # a short race: 200 steps, 201 recorded frames
 

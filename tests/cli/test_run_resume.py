@@ -137,12 +137,12 @@ def test_read_only_out_is_refused_before_racing(short_scenario, tmp_path, capfd)
 
 
 def test_sumo_failure_mid_run_exits_1(short_scenario, tmp_path, capfd, monkeypatch) -> None:
-    import agents.races
+    import agents.runs.races
 
     def dies(*args, **kwargs):
         raise SimulationError("SUMO step 12 failed: connection lost")
 
-    monkeypatch.setattr(agents.races, "run_races", dies)
+    monkeypatch.setattr(agents.runs.races, "run_races", dies)
     out = tmp_path / "out"
     assert main(["run", str(short_scenario), "--laps", "1", "--out", str(out), "--quiet"]) == 1
     lines = capfd.readouterr().err.strip().splitlines()

@@ -172,7 +172,7 @@ def _dagger(folder: Path, state_file: Path | None, stop_at_call: int | None):
     from agents.training.config import load_curriculum
     from agents.training.imitation import run_dagger
     from agents.training.model import export_weights, make_model
-    from agents.vec_env import BatchedVecEnv
+    from agents.training.vec_env import BatchedVecEnv
     from cosim.scenario.loader import load_scenario
 
     cfg = load_curriculum(tiny_curriculum(folder, stages=1))

@@ -1,4 +1,4 @@
-"""`agents.vec_env.BatchedVecEnv`: B worlds in one SUMO behind SB3's `VecEnv` API."""
+"""`agents.training.vec_env.BatchedVecEnv`: B worlds in one SUMO behind SB3's `VecEnv` API."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from conftest import NO_JITTER, STAGE1, STAGE4, write_scenario
 
-from agents.vec_env import BatchedVecEnv
+from agents.training.vec_env import BatchedVecEnv
 from cosim.vehicle import dynamics
 
 OBS_DIM = 37

@@ -96,7 +96,7 @@ def test_episode_draw_rebuilds_the_world_on_new_courses(tmp_path: Path, closer) 
 
 
 def test_races_move_to_the_course_drawn_per_race(tmp_path: Path) -> None:
-    from agents.races import run_races
+    from agents.runs.races import run_races
 
     body = "[track]\ngenerator = { seeds = [7, 22], draw = 'episode' }\n" + BOXES
     body += "[episode]\ntime_limit_s = 1.0\n"

@@ -16,7 +16,7 @@ import pytest
 import track_courses as tc
 
 from agents.drivers.lane_keeping import LaneKeepingParams, ideal_lap_s
-from agents.races import run_races
+from agents.runs.races import run_races
 from cosim.scenario.loader import load_scenario
 from cosim.scene.track import Track, load_track
 from cosim.vehicle.params import vehicle_params

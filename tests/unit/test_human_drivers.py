@@ -24,8 +24,8 @@ from agents.drivers.human_params import (
     preset,
     with_behaviours,
 )
-from agents.metrics import lane_keeping_error, pair_safety
-from agents.races import run_races
+from agents.runs.metrics import lane_keeping_error, pair_safety
+from agents.runs.races import run_races
 from cosim.drivers import DriverContext, DriverView, available_drivers, make_driver
 from cosim.scenario.loader import load_scenario
 from cosim.scenario.schema import PhysicsConfig

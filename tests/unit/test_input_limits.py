@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 from conftest import STAGE1
 
-from agents.results_io import finite, strict_json
+from agents.runs.results_io import finite, strict_json
 from cosim.errors import ConfigError, clip, one_line
 from cosim.scenario.loader import load_scenario
 from cosim.scenario.validate import MAX_FILE_BYTES, read_toml
@@ -96,6 +96,6 @@ def test_results_json_is_strict_and_csv_finite() -> None:
     text = strict_json(doc)
     assert json.loads(text) == {"a": None, "b": [1.0, None, {"c": None}], "d": 2.5}
     assert finite((1.0, math.nan)) == [1.0, None]
-    from agents.results_io import _fmt
+    from agents.runs.results_io import _fmt
 
     assert _fmt(math.inf) == "" and _fmt(math.nan) == "" and _fmt(1.23456) == "1.235"

@@ -6,7 +6,7 @@ import pytest
 from conftest import STAGE1, STAGE2_RED
 
 from agents.drivers.lane_keeping import LaneKeepingParams, make_lane_keeping
-from agents.races import run_races
+from agents.runs.races import run_races
 from cosim.scenario.loader import load_scenario
 
 

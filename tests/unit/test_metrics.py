@@ -1,4 +1,4 @@
-"""agents.metrics on hand-made trajectories: 2D constant-velocity TTC between rectangles,
+"""agents.runs.metrics on hand-made trajectories: 2D constant-velocity TTC between rectangles,
 close-call episodes, and the lane-keeping error on the urban track."""
 
 from __future__ import annotations
@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from agents.metrics import (
+from agents.runs.metrics import (
     CloseCall,
     close_calls,
     lane_keeping_error,

@@ -8,8 +8,8 @@ from pathlib import Path
 import matplotlib.image as mpimg
 import numpy as np
 
-from agents.plots import overview_width_in, path_with_breaks, plot_trajectories
-from agents.races import LapRecord, RaceResult
+from agents.runs.races import LapRecord, RaceResult
+from agents.viz.plots import overview_width_in, path_with_breaks, plot_trajectories
 from cosim.scene.track import load_track
 from sumo_net import build, design
 

@@ -18,8 +18,8 @@ from dataclasses import asdict, fields
 from pathlib import Path
 from typing import Any
 
-from agents.races import LapRecord, RaceResult
-from agents.stats import wilson_interval
+from agents.runs.races import LapRecord, RaceResult
+from agents.runs.stats import wilson_interval
 
 COLUMNS = [f.name for f in fields(LapRecord)]
 

@@ -1,7 +1,7 @@
 """Top-down drawing of one race frame with pygame, onto a Surface (no window needed).
 
 One drawing path for recordings and live worlds: a `Frame` is made from a
-`agents.replay_io.Replay` step (`frame_from_replay`) or from a running `WorldBatch`
+`agents.runs.replay_io.Replay` step (`frame_from_replay`) or from a running `WorldBatch`
 (`frame_from_world`), and `Renderer.draw` paints it through a `Camera` (world metres to
 pixels, north up). Used by `coopdrive replay` (GIF) and `coopdrive drive` (window).
 """
@@ -20,7 +20,7 @@ import pygame
 from cosim.scene.rays import rectangle_corners
 
 if TYPE_CHECKING:
-    from agents.replay_io import Replay
+    from agents.runs.replay_io import Replay
     from cosim.scene.track import Track
     from cosim.world.batch import WorldBatch
 

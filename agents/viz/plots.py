@@ -11,7 +11,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.patches import Polygon
 
-from agents.races import RaceResult
+from agents.runs.races import RaceResult
 from cosim.scene.rays import rectangle_corners
 from cosim.scene.track import Track
 

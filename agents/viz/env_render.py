@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from agents import render
+from agents.viz import render
 
 if TYPE_CHECKING:
     from cosim.world.batch import WorldBatch
@@ -34,7 +34,7 @@ class PygameEnvRenderer:
 
     def _frame(self, world: WorldBatch, w: int) -> render.Frame:
         if id(world) != self._world_id:
-            from agents.plots import vehicle_colours
+            from agents.viz.plots import vehicle_colours
 
             self._world_id = id(world)
             self._track = render.TrackLines.from_track(world.track)

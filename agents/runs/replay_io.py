@@ -13,8 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
-from agents.races import RaceResult
-from agents.results_io import atomic_savez
+from agents.runs.races import RaceResult
+from agents.runs.results_io import atomic_savez
 from cosim.scene.track import Track
 
 MAX_REPLAY_BYTES = 1 << 30  # a 10-minute race with rays is a few tens of MiB

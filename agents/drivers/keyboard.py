@@ -28,7 +28,7 @@ DEFAULTS = {"steer_rate": 3.0, "centre_rate": 5.0, "throttle_rate": 4.0}
 
 def pygame_keys() -> set[str]:
     """Pressed directions from pygame's keyboard state (arrows and WASD)."""
-    from agents.render import pygame
+    from agents.viz.render import pygame
 
     if not pygame.display.get_init():
         raise CoopDriveError(

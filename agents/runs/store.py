@@ -20,8 +20,8 @@ from typing import Any
 
 import numpy as np
 
-from agents.races import LapRecord, RaceResult
-from agents.results_io import atomic_savez
+from agents.runs.races import LapRecord, RaceResult
+from agents.runs.results_io import atomic_savez
 from cosim.errors import ConfigError, clip
 
 RUN_FILE = "run.json"
@@ -176,7 +176,7 @@ def read_identity(out: Path) -> dict:
 
 def write_identity(out: Path, identity: dict) -> None:
     """Write run.json (atomically)."""
-    from agents.results_io import atomic_write_text
+    from agents.runs.results_io import atomic_write_text
 
     atomic_write_text(out / RUN_FILE, json.dumps(identity, indent=1, allow_nan=False) + "\n")
 

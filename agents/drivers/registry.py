@@ -9,9 +9,9 @@ def register_builtin_drivers() -> None:
     """Entry point ``coopdrive.drivers``: make the built-in drivers known by name."""
     from agents.drivers.human import make_human
     from agents.drivers.idle import make_idle
+    from agents.drivers.keyboard import make_keyboard
     from agents.drivers.lane_keeping import make_lane_keeping
     from agents.drivers.policy import make_policy_driver
-    from agents.keyboard import make_keyboard
 
     register_driver("idle", make_idle, description="stands still with the brake on")
     register_driver(
@@ -40,7 +40,7 @@ def register_builtin_drivers() -> None:
 
 def register_builtin_renderer() -> None:
     """Entry point ``coopdrive.renderers``: the pygame drawing behind the envs' render()."""
-    from agents.env_render import make_pygame_renderer
+    from agents.viz.env_render import make_pygame_renderer
     from cosim.renderers import register_renderer
 
     register_renderer("pygame", make_pygame_renderer)

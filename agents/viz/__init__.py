@@ -1,0 +1,2 @@
+"""Pictures of races: pygame frames (replays, live worlds, the envs' render) and matplotlib
+trajectory plots."""
