@@ -24,6 +24,7 @@ import numpy as np
 from cosim.errors import NetworkError
 from cosim.scene import lane_lines as lines
 from cosim.scene import polyline as geo
+from cosim.vehicle.state import wrap_angle_rad
 
 PROJECT_WINDOW = 50  # local projection search: segments either side of the hint
 _JOIN_TOL_M = 1e-3  # points closer than this are merged when lane pieces are chained [m]
@@ -31,11 +32,6 @@ _SPUR_M = 2.0  # a back-step shorter than this is a piece overlap, not road [m]
 FRAME_MARGIN_M = 2.0  # the frame turns no tighter than the half road width + this [m]
 
 Piece = tuple[np.ndarray, float]  # (M, 2) lane shape [m] and its width [m]
-
-
-def _wrap(yaw: np.ndarray) -> np.ndarray:
-    """Angles wrapped to (-pi, pi]."""
-    return np.pi - np.mod(np.pi - yaw, 2.0 * np.pi)
 
 
 def _shape(lane: Any) -> np.ndarray:
@@ -354,7 +350,7 @@ class Track:
         k = self._check_lane(lane)
         d = np.interp(s_m, self.s, self.lane_offsets_m[k]) + d_extra_m
         x, y = self.point_at(s_m, d)
-        yaw = _wrap(np.interp(s_m, self.s, self.lane_yaw_unwrapped[k]))
+        yaw = wrap_angle_rad(np.interp(s_m, self.s, self.lane_yaw_unwrapped[k]))
         return x, y, (float(yaw) if np.ndim(yaw) == 0 else yaw)
 
     def project(

@@ -14,6 +14,8 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from cosim.vehicle.state import wrap_angle_rad
+
 FloatArray = NDArray[np.float64]
 _SCALAR = (int, float, np.integer, np.floating)
 _TWO_PI = 2.0 * math.pi
@@ -28,17 +30,6 @@ def _half_lengths(length_m: ArrayLike) -> FloatArray:
     if not (half >= 0.0).all() or not np.isfinite(half).all():
         raise _bad_length(length_m)
     return half
-
-
-def wrap_angle_rad(angle_rad: ArrayLike) -> float | FloatArray:
-    """Wrap an angle [rad] to (-pi, pi] (pi maps to pi, -pi maps to pi)."""
-    if isinstance(angle_rad, _SCALAR):
-        w = math.pi - (math.pi - float(angle_rad)) % _TWO_PI
-        return w + _TWO_PI if w <= -math.pi else w  # % can round up to exactly 2 pi
-    arr = np.asarray(angle_rad, dtype=np.float64)
-    w = np.pi - np.mod(np.pi - arr, _TWO_PI)
-    w = np.where(w <= -np.pi, w + _TWO_PI, w)
-    return float(w) if w.ndim == 0 else w
 
 
 def _nav_deg(yaw_rad: float) -> float:

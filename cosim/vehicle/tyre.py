@@ -1,9 +1,8 @@
 """SkyCar tyre parameters, the slip curve, axle forces and the grip limits derived from them.
 
-The jitted slip-curve and axle-force kernels live in ``cosim.vehicle.dynamics`` next to the step
-kernel that inlines them (numba's on-disk cache only notices edits to the file of the
-function it caches, so a kernel and its jitted callees must share one file); the public
-functions here import them at call time, since ``cosim.vehicle.dynamics`` imports this module.
+The jitted slip-curve and axle-force kernels live in ``cosim.vehicle.kernels`` with the
+step kernel that inlines them (numba's on-disk cache only notices edits to the file of the
+function it caches, so a kernel and its jitted callees share one file).
 See ``docs/dynamics.md`` for the model and the sources of every number.
 """
 
@@ -11,13 +10,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import numpy as np
 import numpy.typing as npt
 
-if TYPE_CHECKING:
-    from cosim.vehicle.dynamics import VehicleParams
+from cosim.vehicle.kernels import axle_forces_kernel, slip_curve_array
 
 __all__ = [
     "G_MPS2",
@@ -127,7 +125,26 @@ class TyreParams:
         )
 
 
-def cornering_stiffness_n_per_rad(params: VehicleParams) -> tuple[float, float]:
+class CarTyres(Protocol):
+    """What the grip limits read of a car (`cosim.vehicle.dynamics.VehicleParams` has it)."""
+
+    @property
+    def tyre(self) -> TyreParams: ...
+    @property
+    def axle_loads_n(self) -> tuple[float, float]: ...
+    @property
+    def mass_kg(self) -> float: ...
+    @property
+    def wheelbase_m(self) -> float: ...
+    @property
+    def cg_to_front_axle_m(self) -> float: ...
+    @property
+    def cg_to_rear_axle_m(self) -> float: ...
+    @property
+    def top_speed_mps(self) -> float: ...
+
+
+def cornering_stiffness_n_per_rad(params: CarTyres) -> tuple[float, float]:
     """(front, rear) axle cornering stiffness [N/rad]: sideways-curve slope at 0 times load.
 
     The first curve piece is ye * (2t - t^2), t = slip / xe, so its slope at 0 is 2 ye / xe.
@@ -138,7 +155,7 @@ def cornering_stiffness_n_per_rad(params: VehicleParams) -> tuple[float, float]:
     return slope * fzf * t.front_sideways_stiffness, slope * fzr * t.rear_sideways_stiffness
 
 
-def understeer_gradient_rad_s2_per_m(params: VehicleParams) -> float:
+def understeer_gradient_rad_s2_per_m(params: CarTyres) -> float:
     """Linear-bicycle understeer gradient K = m/L (l_r/C_f - l_f/C_r) [rad s^2/m].
 
     Steady yaw rate at small steer: r = v delta / (L + K v^2).
@@ -151,7 +168,7 @@ def understeer_gradient_rad_s2_per_m(params: VehicleParams) -> float:
     )
 
 
-def max_lateral_accel_mps2(params: VehicleParams) -> float:
+def max_lateral_accel_mps2(params: CarTyres) -> float:
     """Steady-state lateral acceleration limit [m/s^2]: mu_peak g times the weaker stiffness.
 
     With the default stiffnesses (front 1.0, rear 1.1) this is mu_peak * g.
@@ -160,7 +177,7 @@ def max_lateral_accel_mps2(params: VehicleParams) -> float:
     return t.mu_peak * G_MPS2 * min(t.front_sideways_stiffness, t.rear_sideways_stiffness)
 
 
-def max_corner_speed_mps(params: VehicleParams, radius_m: float) -> float:
+def max_corner_speed_mps(params: CarTyres, radius_m: float) -> float:
     """Highest steady speed [m/s] on a circle of `radius_m` [m]: sqrt(a_max R), capped at top.
 
     `radius_m` may be ``math.inf`` (a straight): the result is the top speed.
@@ -183,8 +200,6 @@ def slip_curve(
     `asymptote_value` at `asymptote_slip` (zero slope), flat beyond; odd in `slip`.
     A scalar gives a float; an array gives an array of its shape.
     """
-    from cosim.vehicle.dynamics import _slip_curve_array  # jitted next to the kernel (module doc)
-
     o = "slip_curve"
     require_range(o, "extremum_slip", extremum_slip, gt=0.0)
     require_range(o, "asymptote_slip", asymptote_slip, gt=extremum_slip)
@@ -193,7 +208,7 @@ def slip_curve(
     arr = np.asarray(slip, dtype=np.float64)
     if not np.all(np.isfinite(arr)):
         raise ValueError(f"{o}.slip: must be finite")
-    out = _slip_curve_array(
+    out = slip_curve_array(
         np.ascontiguousarray(arr).reshape(-1),
         float(extremum_slip),
         float(extremum_value),
@@ -216,12 +231,10 @@ def axle_forces(
     `fx_demand_n`: drive (+) or brake (-) demand; `fy_pure_n`: the sideways curve's force at
     the current slip. `locked_mu` defaults to ``tyre.locked_wheel_mu``.
     """
-    from cosim.vehicle.dynamics import _axle_forces  # jitted next to the kernel (module doc)
-
     require_range("axle_forces", "fz_n", fz_n, gt=0.0)
     mu_lk = tyre.locked_wheel_mu if locked_mu is None else locked_mu
     k, mu = sideways_stiffness, tyre.mu_peak
-    fx, fy = _axle_forces(
+    fx, fy = axle_forces_kernel(
         float(fx_demand_n),
         float(fy_pure_n),
         1.0 / (mu * fz_n),

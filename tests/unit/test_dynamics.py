@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from cosim.vehicle import dynamics as dyn
+from cosim.vehicle import kernels
 from cosim.vehicle.dynamics import (
     STATE_DIM,
     STEER,
@@ -426,4 +427,4 @@ def test_step_runs_compiled_kernel() -> None:
     """The physics loop runs in numba-compiled code (speed lives in benchmarks/, not here)."""
     s, steer, thr = random_batch(2, 1)
     dyn.step(s, steer[0], thr[0], P, 0.1, 5)
-    assert dyn._step_kernel.signatures, "the dynamics kernel was not compiled by numba"
+    assert kernels.step_kernel.signatures, "the dynamics kernel was not compiled by numba"
