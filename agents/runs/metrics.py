@@ -1,7 +1,7 @@
 """Safety and driving-quality metrics from race trajectories (`RaceResult.trajectories`).
 
 A trajectory is a (T, 6) array: time [s], x, y [m], yaw [rad], speed [m/s], status code
-(0 = racing, see `cosim.world.batch.STATUS_NAMES`); all vehicles of a race share the time grid.
+(0 = racing, see `cosim.world.status.STATUS_NAMES`); all vehicles of a race share the time grid.
 
 - **Time to collision** (`time_to_collision`): a 2D constant-velocity TTC between the two
   body rectangles. Each car keeps its heading and moves along it at its speed (the slip

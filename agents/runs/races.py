@@ -22,7 +22,8 @@ import numpy as np
 from cosim.scenario.schema import ScenarioConfig
 from cosim.sumo.outputs import output_args
 from cosim.vehicle import dynamics
-from cosim.world.batch import FINISHED, STATUS_NAMES, WorldBatch
+from cosim.world.batch import WorldBatch
+from cosim.world.status import FINISHED, STATUS_NAMES
 
 
 @dataclass(frozen=True)

@@ -50,7 +50,7 @@ def action_array(action: object, shape: tuple[int, ...], what: str) -> np.ndarra
 
 def vehicle_info(world, w: int, v: int, result=None) -> dict:
     """The info dict of vehicle v of world w: reward terms, status, progress, lap time."""
-    from cosim.world.batch import FINISHED, STATUS_NAMES
+    from cosim.world.status import FINISHED, STATUS_NAMES
 
     g = w * world.V + v
     info = {

@@ -43,14 +43,8 @@ from cosim.vehicle import dynamics
 from cosim.vehicle.actions import clip_finite
 from cosim.vehicle.params import vehicle_params
 from cosim.world.checks import check_driver_options, check_track_fit, obstacle_slots
-from cosim.world.episodes import (  # noqa: F401 (OUT, STATUS_NAMES: part of this module's API)
-    FINISHED,
-    OUT,
-    RACING,
-    STATUS_NAMES,
-    WAITING,
-    EpisodeMixin,
-)
+from cosim.world.episodes import EpisodeMixin
+from cosim.world.status import FINISHED, RACING, WAITING
 from cosim.world.views import build_views
 
 LANE_FLAG = {"right": 0, "left": 1}

@@ -18,9 +18,7 @@ from cosim.drivers import DriverContext, make_driver
 from cosim.sumo.sync import SumoCars
 from cosim.vehicle import dynamics
 from cosim.world.layout import draw_layout, draw_start
-
-RACING, WAITING, FINISHED, OUT = 0, 1, 2, 3  # ordered: status >= FINISHED means done
-STATUS_NAMES = ("racing", "waiting", "finished", "out")
+from cosim.world.status import FINISHED, OUT, RACING, WAITING
 
 
 class EpisodeMixin:

@@ -8,6 +8,7 @@ import numpy as np
 
 from cosim.drivers import DriverView
 from cosim.vehicle import dynamics
+from cosim.world.status import RACING
 
 if TYPE_CHECKING:
     from cosim.world.batch import WorldBatch
@@ -15,8 +16,6 @@ if TYPE_CHECKING:
 
 def _others_of_world(world: WorldBatch, w: int) -> tuple[np.ndarray, np.ndarray]:
     """Rows (K, 6) x, y, yaw, length, width, speed of every vehicle of world w, and owners."""
-    from cosim.world.batch import RACING
-
     sl = np.arange(w * world.V, (w + 1) * world.V)
     mine = sl[world.status[sl] == RACING]
     st = world.state[mine]

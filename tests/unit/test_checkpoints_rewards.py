@@ -20,7 +20,8 @@ from cosim.rewards import (
 )
 from cosim.scenario.loader import load_scenario
 from cosim.scenario.schema import RewardConfig
-from cosim.world.batch import FINISHED, WorldBatch
+from cosim.world.batch import WorldBatch
+from cosim.world.status import FINISHED
 
 GATES = np.array([10.0, 15.0, 20.0, 25.0])
 
