@@ -40,6 +40,20 @@ def _git(*args: str) -> str | None:
     return out.stdout.strip() if out.returncode == 0 else None
 
 
+def git_commit(short: bool = False) -> str:
+    """HEAD of the checkout this code runs from (``--short`` with `short`), or 'unknown':
+    the commit that results, reports and model manifests name."""
+    return (_git("rev-parse", "--short", "HEAD") if short else _git("rev-parse", "HEAD")) or (
+        "unknown"
+    )
+
+
+def git_dirty() -> bool | None:
+    """True if tracked files differ from HEAD, None if git cannot tell."""
+    out = _git("status", "--porcelain", "--untracked-files=no")
+    return None if out is None else bool(out)
+
+
 def commit() -> str | None:
     """HEAD of the source checkout coopdrive runs from, or None (an installed package)."""
     if not is_source_checkout(PACKAGE_ROOT):
@@ -51,8 +65,7 @@ def commit_dirty() -> bool | None:
     """True if tracked files differ from HEAD; None outside a checkout."""
     if not is_source_checkout(PACKAGE_ROOT):
         return None
-    out = _git("status", "--porcelain", "--untracked-files=no")
-    return None if out is None else bool(out)
+    return git_dirty()
 
 
 def versions() -> dict[str, str | None]:

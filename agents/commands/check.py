@@ -11,12 +11,12 @@ from cosim.scene.track_report import track_report
 
 def check_command(args: argparse.Namespace) -> int:
     """Print what the scenario sets up; every check of `run` without starting SUMO."""
-    from agents.commands.run import check_scenario
+    from agents.runs.checks import check_scenario
 
     cfg = load_scenario(args.scenario)
     t = cfg.track
     if cfg.population is not None:
-        from agents.commands.run import check_total_races
+        from agents.runs.checks import check_total_races
 
         laps = cfg.population.laps_per_participant
         check_total_races(cfg, laps, str(args.scenario), "[population].laps_per_participant")

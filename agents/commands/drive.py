@@ -145,13 +145,8 @@ class _Window:
 
 def drive_command(args: argparse.Namespace) -> int:
     """Validate, open the window, race with the keyboard driver, write what finished."""
-    from agents.commands.run import (
-        check_laps_and_seed,
-        check_scenario,
-        refuse_agents,
-        replay_saver,
-        write_results,
-    )
+    from agents.runs.checks import check_laps_and_seed, check_scenario, refuse_agents
+    from agents.runs.output import replay_saver, write_results
     from agents.runs.races import run_races
     from agents.viz.plots import vehicle_colours
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from agents.commands.limits import check_range
+from agents.runs.limits import check_range
 from cosim.errors import ConfigError
 
 

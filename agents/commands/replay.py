@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from agents.commands.limits import MAX_LAPS, check_range
+from agents.runs.limits import MAX_LAPS, check_range
 from cosim.errors import ConfigError, CoopDriveError, clip
 
 DEFAULT_SIZE = (640, 480)

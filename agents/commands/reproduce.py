@@ -16,13 +16,12 @@ import json
 import math
 import os
 import re
-import subprocess
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from agents.commands.limits import MAX_LAPS, MAX_WORKERS, check_range
+from agents.runs.limits import MAX_LAPS, MAX_WORKERS, check_range
 from cosim.errors import ConfigError
 
 REPO = Path(__file__).resolve().parents[2]
@@ -92,17 +91,6 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=reproduce_command)
-
-
-def git_commit() -> str:
-    """HEAD of the repository, or 'unknown' outside git."""
-    try:
-        out = subprocess.run(
-            ["git", "rev-parse", "HEAD"], capture_output=True, text=True, timeout=5, cwd=REPO
-        )
-        return out.stdout.strip() or "unknown"
-    except (OSError, subprocess.SubprocessError):
-        return "unknown"
 
 
 def parse_models(items: list[str]) -> dict[str, Path]:
@@ -270,7 +258,7 @@ def matrix_toml(cells: list[dict[str, Any]], name: str = "reproduce") -> str:
 
 def reproduce_command(args: argparse.Namespace) -> int:
     """Check everything, evaluate the resolved matrix, then write the report."""
-    from agents import cli
+    from agents.evaluation.engine import evaluate
     from agents.report import load_results
     from agents.report.build import ReportInputs, build_report
     from agents.report.figures import figure5
@@ -305,14 +293,13 @@ def reproduce_command(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     rc = 0
     if not args.report_only:
-        argv = ["evaluate", str(resolved), "--out", str(out), "--workers", str(workers)]
-        rc = cli.main([*argv, "--quiet"] if args.quiet else argv)
+        rc = evaluate(resolved, out, workers=workers, quiet=args.quiet)
         if rc not in (0, 1):  # 1: some races failed; still report the others
             return rc
     wall = time.perf_counter() - t0
     rs = load_results(out)
     inp = ReportInputs(notes=plan.notes)
-    from agents.provenance import package_version, versions
+    from agents.provenance import git_commit, package_version, versions
 
     inp.settings = [
         ("commit", git_commit()),

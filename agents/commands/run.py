@@ -7,210 +7,27 @@ import argparse
 import contextlib
 import logging
 import math
-import os
-import subprocess
 import sys
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from cosim.errors import ConfigError, CoopDriveError, SimulationError
+from agents.runs.checks import (
+    check_laps_and_seed,
+    check_scenario,
+    check_total_races,
+    refuse_agents,
+    with_gui_delay,
+)
+from agents.runs.output import replay_saver, run_meta, write_results, write_tables
+from cosim.errors import ConfigError, SimulationError
 from cosim.scenario.loader import load_scenario
 from cosim.scenario.schema import ScenarioConfig
-from cosim.world.batch import WorldBatch
 
 if TYPE_CHECKING:
     from agents.runs.races import RaceResult
-    from cosim.scene.track import Track
-
-
-def _commit() -> str:
-    try:
-        out = subprocess.run(
-            ["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, timeout=5,
-            cwd=Path(__file__).resolve().parent,
-        )  # fmt: skip
-        return out.stdout.strip() or "unknown"
-    except (OSError, subprocess.SubprocessError):
-        return "unknown"
-
-
-def check_scenario(cfg: ScenarioConfig, gui: bool = False) -> WorldBatch:
-    """Every check that can run without SUMO: the scenario against its track, the drivers'
-    options (each participant's too), obstacle placement, a display for --gui. Returns
-    the (not started) world, for its track and settings."""
-    from agents.runs.races import participants, with_participant
-
-    if gui and not os.environ.get("DISPLAY"):
-        raise CoopDriveError(
-            "--gui ([sumo] gui = true) needs a display (DISPLAY is not set); run without it"
-        )
-    probe = WorldBatch(cfg, 1)  # validates (driver 'agent': the caller acts); no SUMO yet
-    if cfg.population is not None:
-        from cosim.world.checks import check_driver_options
-
-        try:
-            people = participants(cfg)
-        except ValueError as err:
-            raise ConfigError(str(cfg.file), "[population]", str(err)) from None
-        # a participant changes one vehicle's driver only: the world checks above hold for
-        # every participant, their drivers' options are checked one by one (fast)
-        agents = [v.name for v in cfg.vehicles if v.driver == "agent"]
-        for number, preset in people:
-            check_driver_options(with_participant(cfg, number, preset), agents, str(cfg.file))
-    return probe
-
-
-def check_total_races(cfg: ScenarioConfig, laps: int, where: str, field: str) -> int:
-    """The races of a run (laps x participants); ConfigError beyond MAX_LAPS."""
-    from agents.commands.limits import MAX_LAPS
-    from agents.runs.races import participants
-
-    groups = max(1, len(participants(cfg))) if cfg.population else 1
-    total = laps * groups
-    if total > MAX_LAPS:
-        raise ConfigError(
-            where, field, f"{laps} races x {groups} participants = {total} races; a run "
-            f"has at most {MAX_LAPS}",
-        )  # fmt: skip
-    return total
-
-
-def replay_saver(
-    out: Path, cfg: ScenarioConfig, probe: WorldBatch, colours: dict[str, str]
-) -> Callable[[RaceResult], None]:
-    """A per-race callback writing ``out/replays/race_NNNN.npz`` (`coopdrive replay`)."""
-    from agents.runs.replay_io import replay_path, save_replay
-
-    def save(result: RaceResult) -> None:
-        save_replay(
-            replay_path(out, result.race + 1),
-            result,
-            scenario=cfg.name,
-            track=probe.track,
-            kinds=[v.kind for v in cfg.vehicles],
-            colours=[colours[n] for n in cfg.vehicle_names],
-            dt_s=cfg.physics.control_dt_s,
-            ray_angles_rad=probe.ray_angles_rad,
-            vehicle_size_m=(probe.params.length_m, probe.params.width_m),
-        )
-
-    return save
-
-
-def run_meta(
-    cfg: ScenarioConfig,
-    *,
-    scenario_file: str,
-    laps: int,
-    seed: int,
-    meta_extra: dict[str, Any] | None = None,
-) -> dict[str, Any]:
-    """The `meta` block of results.json: the run's settings and provenance (no wall time,
-    no dates: the same run writes the same bytes)."""
-    from agents.provenance import provenance
-
-    return {
-        "scenario": cfg.name,
-        "scenario_file": scenario_file,
-        "laps": laps,
-        "seed": seed,
-        "commit": _commit(),
-        "provenance": provenance(cfg.file),
-        "vehicles": {
-            v.name: {
-                "lane": v.lane,
-                "kind": v.kind,
-                "driver": v.driver,
-                "driver_options": dict(v.driver_options),
-            }
-            for v in cfg.vehicles
-        },
-        "v2v": cfg.v2v.topology,
-        "population": None
-        if cfg.population is None
-        else vars(cfg.population) | {"behaviours": list(cfg.population.behaviours)},
-    } | dict(meta_extra or {})
-
-
-def write_tables(out: Path, results: list[RaceResult], meta: dict[str, Any]) -> None:
-    """Write results.csv and results.json (atomically) for the races in `results`."""
-    from agents.runs.results_io import atomic_write_text, results_csv, results_json
-
-    atomic_write_text(out / "results.csv", results_csv(results))
-    atomic_write_text(out / "results.json", results_json(results, meta))
-
-
-def write_results(
-    out: Path,
-    cfg: ScenarioConfig,
-    results: list[RaceResult],
-    *,
-    scenario_file: str,
-    laps: int,
-    seed: int,
-    track: Track,
-    colours: dict[str, str],
-    recorded: bool,
-    meta_extra: dict[str, Any] | None = None,
-) -> None:
-    """Write results.csv, results.json and trajectories.png into `out`; print the per-lap
-    table, the summary and what was written (shared by `run` and `drive`)."""
-    from agents.runs.results_io import lap_table, summary_text
-    from agents.viz.plots import plot_trajectories
-
-    meta = run_meta(cfg, scenario_file=scenario_file, laps=laps, seed=seed, meta_extra=meta_extra)
-    write_tables(out, results, meta)
-    plot_trajectories(
-        track,
-        results,
-        out / "trajectories.png",
-        colours=colours,
-        title=f"{cfg.name}: {len(results)} races",
-    )
-    print(lap_table(results))
-    print(summary_text(results))
-    extra = f", {out / 'replays'}/" if recorded else ""
-    print(f"wrote {out / 'results.csv'}, {out / 'results.json'}, {out / 'trajectories.png'}{extra}")
-
-
-def check_laps_and_seed(laps: int, seed: int) -> None:
-    """ConfigError naming the command-line option for a lap count outside 1..MAX_LAPS or a
-    seed outside 0..2**31-1."""
-    from agents.commands.limits import MAX_LAPS, MAX_SEED
-
-    if laps < 1:
-        raise ConfigError("command line", "--laps", f"must be at least 1, got {laps}")
-    if laps > MAX_LAPS:
-        raise ConfigError("command line", "--laps", f"must be at most {MAX_LAPS}, got {laps}")
-    if seed < 0:
-        raise ConfigError("command line", "--seed", f"must be >= 0, got {seed}")
-    if seed > MAX_SEED:
-        raise ConfigError("command line", "--seed", f"must be at most {MAX_SEED}, got {seed}")
-
-
-def refuse_agents(cfg: ScenarioConfig, scenario: str | Path, why: str) -> None:
-    """ConfigError if a vehicle has driver 'agent' (nobody would act for it here)."""
-    agents = [v.name for v in cfg.vehicles if v.driver == "agent"]
-    if agents:
-        raise ConfigError(
-            str(scenario), "vehicles", f"{agents} have driver 'agent'; {why} "
-            "(e.g. driver = \"policy\" with a model)"
-        )  # fmt: skip
-
-
-def with_gui_delay(cfg: ScenarioConfig, delay_ms: float | None, gui: bool) -> ScenarioConfig:
-    """`cfg` with --delay MS as its sumo-gui delay (ConfigError without a GUI or out of range)."""
-    if delay_ms is None:
-        return cfg
-    if not gui:
-        raise ConfigError("command line", "--delay", "only applies with --gui (sumo-gui)")
-    if not 0.0 <= delay_ms <= 10000.0:
-        raise ConfigError("command line", "--delay", f"must be 0..10000 ms, got {delay_ms}")
-    from dataclasses import replace
-
-    return replace(cfg, sumo=replace(cfg.sumo, gui_delay_ms=float(delay_ms)))
+    from cosim.world.batch import WorldBatch
 
 
 @dataclass(frozen=True)

@@ -1,13 +1,8 @@
 """Batch evaluation: a matrix of scenarios x models x populations x V2V settings x seeds,
 raced in parallel worker processes (or on Ray), resumable after a kill.
 
-`coopdrive evaluate MATRIX.toml` is the command (`agents.commands.evaluate`); the
-matrix format, results files and resume rules are in docs/evaluation.md.
+`engine.evaluate` runs a matrix (`coopdrive evaluate` and `coopdrive reproduce` both call
+it); `cell.Cell` is the results contract (DIR/matrix.json); the matrix format, results
+files and resume rules are in docs/evaluation.md. Nothing is imported here, so that the
+report can read `cell` without the matrix machinery.
 """
-
-from __future__ import annotations
-
-from agents.evaluation.matrix import Cell, Matrix, load_matrix
-from agents.evaluation.results import ResultStore, summarise_cells, summary_table
-
-__all__ = ["Cell", "Matrix", "ResultStore", "load_matrix", "summarise_cells", "summary_table"]

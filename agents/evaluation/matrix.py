@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from agents.evaluation.cell import Cell, effective_values
 from agents.evaluation.results import canonical, stable_key
 from agents.policy_formats import SUFFIXES, load_actor
 from agents.policy_io import PolicyFileError, resolve_model
@@ -250,54 +251,6 @@ def _sanitise(label: str) -> str:
     return re.sub(r"[^A-Za-z0-9_.,=+\-]", "-", label)[:160]
 
 
-@dataclass(frozen=True)
-class Cell:
-    """One expanded cell: what a worker needs to rebuild its scenario, and its identity.
-
-    Plain data (picklable): workers reload the scenario from `scenario` + `overrides`."""
-
-    key: str
-    label: str
-    scenario: str  # absolute path of the scenario file
-    scenario_name: str
-    models: dict[str, str]  # vehicle -> model as written in the matrix
-    model_files: dict[str, str]  # vehicle -> absolute path of the policy file
-    population: dict[str, Any] | None  # the population override as written
-    overrides: dict[str, Any]  # merged into the scenario (population not included)
-    races: int  # per seed (with a population: per participant)
-    seeds: tuple[int, ...]
-    participants: tuple[tuple[int, str], ...] = ()  # (number, preset) of the population
-    effective_population: dict[str, Any] | None = None  # the scenario's [population] in force
-
-    @property
-    def races_per_seed(self) -> int:
-        """Races of one seed: `races`, times the participants with a population."""
-        return self.races * max(1, len(self.participants))
-
-    def scenario_overrides(self) -> dict[str, Any]:
-        """The overrides passed to `load_scenario`, the population override included."""
-        out = copy.deepcopy(self.overrides)
-        if self.population is not None:
-            out["population"] = copy.deepcopy(self.population)
-        return out
-
-    def to_json(self) -> dict[str, Any]:
-        """The cell as written to DIR/matrix.json (the results contract)."""
-        return {
-            "key": self.key,
-            "label": self.label,
-            "scenario": self.scenario,
-            "scenario_name": self.scenario_name,
-            "models": dict(self.models),
-            "population": self.effective_population,
-            "overrides": copy.deepcopy(self.overrides),
-            "races": self.races,
-            "seeds": list(self.seeds),
-            "races_per_seed": self.races_per_seed,
-            "participants": [list(p) for p in self.participants],
-        }
-
-
 def _model_file(value: Any, ctx: Context, where: str) -> Path:
     """The policy file of a ``models`` entry, loaded once to prove it is a policy."""
     if not isinstance(value, str) or not value:
@@ -334,7 +287,7 @@ def _load(raw: dict[str, Any], overrides: dict[str, Any], ctx: Context) -> Scena
 def build_cell(raw: dict[str, Any], ctx: Context) -> Cell:
     """Validate one cell against its scenario (models, overrides, population, drivers, the
     policies' observation size) and give it its stable key; nothing starts SUMO."""
-    from agents.commands.run import check_scenario
+    from agents.runs.checks import check_scenario
     from agents.runs.races import participants
     from agents.training.evaluation import with_policies
 
@@ -383,4 +336,5 @@ def build_cell(raw: dict[str, Any], ctx: Context) -> Cell:
         seeds=tuple(int(s) for s in raw["seeds"]),
         participants=tuple((int(n), str(p)) for n, p in people),
         effective_population=pop,
+        **effective_values(cfg),
     )

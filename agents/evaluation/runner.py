@@ -17,7 +17,7 @@ from dataclasses import dataclass
 from multiprocessing.connection import Connection, wait
 from typing import Any
 
-from agents.evaluation.matrix import Cell
+from agents.evaluation.cell import Cell
 from agents.evaluation.results import Identity
 from cosim.errors import SimulationError
 

@@ -1,8 +1,9 @@
 """Tables, figures and the report of a batch evaluation (`coopdrive evaluate` output).
 
 `load_results(DIR)` reads ``DIR/matrix.json`` and ``DIR/results.jsonl`` (the contract in
-docs/evaluation.md) into a `ResultSet`: the cells by label and their races, sorted by
-(seed, race), one per identity. `agents.report.tables`, `.figures` and `.build` read it.
+docs/evaluation.md) into a `ResultSet`: the cells by label (`agents.evaluation.cell.Cell`,
+with the V2V settings, control step and reward weights in force) and their races, sorted
+by (seed, race), one per identity. `agents.report.tables`, `.figures` and `.build` read it.
 """
 
 from __future__ import annotations
@@ -12,26 +13,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from agents.evaluation.cell import Cell
 from cosim.errors import CoopDriveError
 
 
 class ReportError(CoopDriveError):
     """Results that cannot be reported (missing or malformed files)."""
-
-
-@dataclass(frozen=True)
-class Cell:
-    """One cell of the evaluation matrix (matrix.json)."""
-
-    key: str
-    label: str
-    scenario: str = ""
-    scenario_name: str = ""
-    models: dict[str, str] = field(default_factory=dict)
-    population: dict[str, Any] | None = None
-    overrides: dict[str, Any] = field(default_factory=dict)
-    races: int = 0
-    seeds: tuple[int, ...] = (0,)
 
 
 @dataclass(frozen=True)
@@ -85,20 +72,6 @@ class ResultSet:
         return order + sorted(lb for lb in self.races if lb not in self.cells and self.has(lb))
 
 
-def _cell(d: dict[str, Any]) -> Cell:
-    return Cell(
-        key=str(d.get("key", "")),
-        label=str(d.get("label", d.get("key", ""))),
-        scenario=str(d.get("scenario", "")),
-        scenario_name=str(d.get("scenario_name", "")),
-        models=dict(d.get("models") or {}),
-        population=d.get("population"),
-        overrides=dict(d.get("overrides") or {}),
-        races=int(d.get("races") or 0),
-        seeds=tuple(int(s) for s in (d.get("seeds") or [0])),
-    )
-
-
 def race_from_row(row: dict[str, Any]) -> Race:
     """A `Race` from one ok line of results.jsonl (KeyError/ValueError if malformed)."""
     return Race(
@@ -150,7 +123,11 @@ def load_results(folder: str | Path) -> ResultSet:
             raise ReportError(f"{matrix}: not valid JSON ({err})") from None
         items = doc.get("cells", []) if isinstance(doc, dict) else doc
         for d in items:
-            c = _cell(d)
+            try:
+                c = Cell.from_json(d, str(matrix))
+            except (KeyError, TypeError, ValueError) as err:
+                why = err.args[0] if err.args else err
+                raise ReportError(f"{why} (an older coopdrive's? evaluate again)") from None
             cells[c.label] = c
     by_key = {c.key: c.label for c in cells.values()}
     races: dict[str, list[Race]] = {}

@@ -21,14 +21,8 @@ from agents.report.conditions import (
     sweep_table,
 )
 from agents.report.figures import summary_figure, sweep_figure
-from agents.report.human_tables import (
-    cooperated,
-    mixed_significance,
-    mixed_table,
-    skill_of,
-    solo_human_tables,
-)
-from agents.report.tables import Table, lap_table, stage_table
+from agents.report.human_tables import mixed_significance, mixed_table, solo_human_tables
+from agents.report.tables import Table, cooperated, lap_table, skill_of, stage_table
 from agents.runs.results_io import atomic_write_text
 
 PAPER_LABELS = (
@@ -214,6 +208,7 @@ def _section_beyond(w: _Writer, rs: ResultSet) -> None:
             )
     if rs.has("caring_off"):
         w.text("### Caring on / off (models trained with and without the caring term)\n")
+        w.text(_caring_weights(rs, ("stage4_two_way", "caring_off")))
         cs = label_contrasts(rs, [("stage4_two_way", "caring_off")], lambda r: r.accident)
         w.table(
             significance_table(
@@ -307,3 +302,13 @@ def build_report(rs: ResultSet, out: Path, inp: ReportInputs | None = None) -> P
     path = out / "report.md"
     atomic_write_text(path, "\n".join(w.parts))
     return path
+
+
+def _caring_weights(rs: ResultSet, labels: Sequence[str]) -> str:
+    """The caring reward weight in force in each cell (matrix.json), one line."""
+    parts = [
+        f"`{lb}` {rs.cells[lb].reward_weights['caring']:g}"
+        for lb in labels
+        if lb in rs.cells
+    ]
+    return "Caring weight in the races' scenarios: " + ", ".join(parts) + ".\n"

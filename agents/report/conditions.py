@@ -14,11 +14,13 @@ from agents.report.tables import (
     STAGE_PAIRS,
     Table,
     compare,
+    cooperated,
     drivers_of,
     fmt_rate,
     fmt_s,
     mean_or_none,
     rate,
+    skill_of,
     vehicles_of,
 )
 
@@ -198,27 +200,33 @@ class SweepPoint:
     loss_prob: float
     accidents: int
     races: int
+    step_length_s: float  # one control step [s]
 
 
 def sweep_points(rs: ResultSet, prefix: str = SWEEP_PREFIX) -> list[SweepPoint]:
-    """The sweep cells (label starting with `prefix`), latency and loss from their
-    overrides, sorted by (loss, latency)."""
+    """The sweep cells (label starting with `prefix`), with the latency, loss and step
+    length in force in each (matrix.json), sorted by (loss, latency)."""
     out = []
     for lb, cell in rs.cells.items():
         races = rs.get(lb)
         if not lb.startswith(prefix) or not races:
             continue
-        v2v = dict(cell.overrides.get("v2v") or {})
         out.append(
             SweepPoint(
                 lb,
-                int(v2v.get("latency_steps", 0)),
-                float(v2v.get("loss_prob", 0.0)),
+                int(cell.v2v["latency_steps"]),
+                float(cell.v2v["loss_prob"]),
                 sum(r.accident for r in races),
                 len(races),
+                cell.step_length_s,
             )
         )
     return sorted(out, key=lambda p: (p.loss_prob, p.latency_steps))
+
+
+def _steps_s(points: Sequence[SweepPoint]) -> str:
+    """The control step of the sweep cells, e.g. '0.1 s' (each length if they differ)."""
+    return " / ".join(f"{dt:g} s" for dt in sorted({p.step_length_s for p in points})) or "-"
 
 
 def sweep_table(rs: ResultSet, prefix: str = SWEEP_PREFIX) -> Table:
@@ -245,7 +253,7 @@ def sweep_table(rs: ResultSet, prefix: str = SWEEP_PREFIX) -> Table:
         rows,
         ["cell", "latency_steps", "loss_prob", "accidents", "races", "rate", "ci_low", "ci_high"],
         csv_rows,
-        ["One control step is 0.1 s. Losses are independent per link and step."],
+        [f"One control step is {_steps_s(pts)}. Losses are independent per link and step."],
     )
 
 
@@ -268,8 +276,6 @@ def summary_points(
 ) -> list[SafePoint]:
     """Safe share per experiment: crash-free laps (solo), crash-free races (two or more
     AVs), successful cooperation per skill (mixed traffic); the paper's beside."""
-    from agents.report.human_tables import cooperated, skill_of
-
     out = []
     for lb in rs.labels():
         races = rs.get(lb)

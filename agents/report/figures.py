@@ -169,21 +169,20 @@ def summary_figure(points: Sequence[SafePoint], path: Path, title: str = "") -> 
 def sweep_figure(
     points: Sequence[SweepPoint],
     path: Path,
-    dt_s: float = 0.1,
     title: str = "Two-way V2V + caring under latency and packet loss",
 ) -> Path:
-    """Accident rate against V2V latency, one line per packet-loss level, with 95 % Wilson
-    bands."""
+    """Accident rate against V2V latency (each cell's steps times its control step), one
+    line per packet-loss level, with 95 % Wilson bands."""
     if not points:
         raise ValueError("no sweep cells to plot")
     fig, ax = plt.subplots(figsize=(7, 4.5))
     losses = sorted({p.loss_prob for p in points})
-    span_ms = max(p.latency_steps for p in points) * dt_s * 1000.0 or 100.0
+    span_ms = max(p.latency_steps * p.step_length_s for p in points) * 1000.0 or 100.0
     for k, loss in enumerate(losses):
         pts = sorted((p for p in points if p.loss_prob == loss), key=lambda p: p.latency_steps)
         # lines side by side (+-1 % of the axis) so that equal ones stay visible
         dodge = (k - (len(losses) - 1) / 2) * 0.01 * span_ms
-        lat = np.array([p.latency_steps * dt_s * 1000.0 for p in pts]) + dodge
+        lat = np.array([p.latency_steps * p.step_length_s * 1000.0 for p in pts]) + dodge
         r = np.array([100.0 * p.accidents / p.races for p in pts])
         ci = np.array([wilson_interval(p.accidents, p.races) for p in pts]) * 100.0
         (line,) = ax.plot(lat, r, marker="o", label=f"loss {100 * loss:.0f} %")
@@ -203,13 +202,11 @@ def figure5(out: Path, matrix_file: Path, rs: ResultSet) -> tuple[Path | None, s
     clean lap (cell `solo_humans`) and the solo AV (`stage1_blue_solo`) on the same race
     seed, so the same start and obstacle layout, and draw both. `matrix_file` is the
     evaluated matrix (its cells rebuild the scenarios). Returns (PNG or None, a note)."""
-    from agents.evaluation.matrix import load_matrix
-    from agents.evaluation.worker import cell_config, race_plan
-    from agents.report.human_tables import best_participant, human_record
-    from agents.runs.races import run_race
-    from cosim.world.batch import WorldBatch
+    from agents.evaluation.engine import matrix_cells, rerun_race
+    from agents.report.human_tables import best_participant
+    from agents.report.tables import human_record
 
-    cells = {c.label: c for c in load_matrix(matrix_file).cells}
+    cells = matrix_cells(matrix_file)
     if "solo_humans" not in cells or "stage1_blue_solo" not in cells:
         return None, "It needs the cells `solo_humans` and `stage1_blue_solo`."
     best = best_participant(rs, "solo_humans")
@@ -218,15 +215,8 @@ def figure5(out: Path, matrix_file: Path, rs: ResultSet) -> tuple[Path | None, s
     race = best.best_race
     rec = human_record(race)
     hcell, acell = cells["solo_humans"], cells["stage1_blue_solo"]
-    number, _, race_seed = race_plan(hcell, race.seed, race.race)
-    results = []
-    for cfg in (cell_config(hcell, number), cell_config(acell)):
-        world = WorldBatch(cfg, 1, agents=())
-        try:
-            results.append((run_race(world, race.race, race_seed, record=True), world.track, cfg))
-        finally:
-            world.close()
-    (hres, track, _), (ares, _, acfg) = results
+    hres, track, _ = rerun_race(hcell, race.seed, race.race)
+    ares, _, acfg = rerun_race(acell, race.seed, race.race, like=hcell)
     av = next(v.name for v in acfg.vehicles if v.kind == "av")
     lap_h = next(r.lap_time_s for r in hres.records if r.vehicle == rec["vehicle"])
     lap_a = next(r.lap_time_s for r in ares.records if r.vehicle == av)

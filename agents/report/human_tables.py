@@ -10,26 +10,19 @@ from typing import Any
 from agents.report import Race, ResultSet
 from agents.report import paper as pub
 from agents.report.conditions import Contrast, significance_table
-from agents.report.tables import DASH, Table, clean, drivers_of, fmt_pct, fmt_rate, fmt_s, rate
-
-
-def human_record(race: Race) -> dict[str, Any] | None:
-    """The participant's record: the one with a participant number, else a human kind."""
-    for rec in race.records:
-        if int(rec.get("participant") or 0) > 0:
-            return rec
-    for rec in race.records:
-        if rec.get("kind") == "human":
-            return rec
-    return None
-
-
-def skill_of(race: Race) -> str:
-    """The participant's preset of a race ('' without a participant)."""
-    if race.skill:
-        return race.skill
-    h = human_record(race)
-    return str(h.get("skill") or "") if h else ""
+from agents.report.tables import (
+    DASH,
+    Table,
+    clean,
+    cooperated,
+    drivers_of,
+    fmt_pct,
+    fmt_rate,
+    fmt_s,
+    human_record,
+    rate,
+    skill_of,
+)
 
 
 def av_mean_lap(rs: ResultSet, av_label: str) -> tuple[float | None, int]:
@@ -250,11 +243,6 @@ def skill_wins_table(
         ],
     )
     return t2
-
-
-def cooperated(race: Race) -> bool:
-    """Successful cooperation: nobody crashed and every vehicle finished."""
-    return all(clean(rec) for rec in race.records)
 
 
 def mixed_table(rs: ResultSet, label: str = "mixed_traffic", name: str = "table4_mixed") -> Table:

@@ -330,3 +330,29 @@ def stage_table(
         csv_rows,
         notes,
     )
+
+
+def human_record(race: Race) -> dict[str, Any] | None:
+    """The participant's record: the one with a participant number, else a human kind."""
+    for rec in race.records:
+        if int(rec.get("participant") or 0) > 0:
+            return rec
+    for rec in race.records:
+        if rec.get("kind") == "human":
+            return rec
+    return None
+
+
+
+def skill_of(race: Race) -> str:
+    """The participant's preset of a race ('' without a participant)."""
+    if race.skill:
+        return race.skill
+    h = human_record(race)
+    return str(h.get("skill") or "") if h else ""
+
+
+
+def cooperated(race: Race) -> bool:
+    """Successful cooperation: nobody crashed and every vehicle finished."""
+    return all(clean(rec) for rec in race.records)

@@ -12,7 +12,6 @@ from __future__ import annotations
 import csv
 import json
 import shutil
-import subprocess
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -22,7 +21,7 @@ from typing import Any
 from tqdm import tqdm
 
 from agents.policy_io import PolicyWeights, load_policy, save_policy
-from agents.provenance import provenance, relative_path
+from agents.provenance import git_commit, git_dirty, provenance, relative_path
 from agents.training.callbacks import (
     EPISODE_COLUMNS,
     CsvLog,
@@ -60,37 +59,6 @@ EVAL_COLUMNS = [
     "accidents",
     "mean_lap_time_s",
 ]
-
-
-def git_commit() -> str:
-    """The repository's HEAD commit, or 'unknown'."""
-    try:
-        out = subprocess.run(
-            ["git", "rev-parse", "HEAD"],
-            capture_output=True,
-            text=True,
-            timeout=5,
-            cwd=Path(__file__).resolve().parent,
-        )
-        return out.stdout.strip() or "unknown"
-    except (OSError, subprocess.SubprocessError):
-        return "unknown"
-
-
-def git_dirty() -> bool | None:
-    """True if tracked files differ from HEAD (the commit alone does not say how a model was
-    made), None if git cannot tell."""
-    try:
-        out = subprocess.run(
-            ["git", "status", "--porcelain", "--untracked-files=no"],
-            capture_output=True,
-            text=True,
-            timeout=10,
-            cwd=Path(__file__).resolve().parent,
-        )
-    except (OSError, subprocess.SubprocessError):
-        return None
-    return bool(out.stdout.strip()) if out.returncode == 0 else None
 
 
 def _shown(path: Path | str) -> str:

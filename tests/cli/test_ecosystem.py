@@ -141,7 +141,7 @@ def test_networks_and_matrix_scenarios_by_name(tmp_path, capsys) -> None:
 def test_sumo_args_and_gui_delay() -> None:
     from dataclasses import replace
 
-    from agents.commands.run import with_gui_delay
+    from agents.runs.checks import with_gui_delay
     from cosim.scenario.loader import load_scenario
     from cosim.sumo.outputs import output_args, sumo_option_args
 

@@ -105,6 +105,15 @@ def write_results(
             "overrides": (overrides or {}).get(lb, {}),
             "races": 1,
             "seeds": [0],
+            # the values in force (evaluate writes them from the loaded scenario)
+            "v2v": {
+                "topology": "bidirectional",
+                "latency_steps": 0,
+                "loss_prob": 0.0,
+                **(overrides or {}).get(lb, {}).get("v2v", {}),
+            },
+            "step_length_s": 0.1,
+            "reward_weights": {"caring": 1.0},
         }
         for lb in labels
     ]
