@@ -15,7 +15,6 @@ def add_parser(sub) -> argparse.ArgumentParser:
         "matrices (`coopdrive evaluate paper`) and curricula (`coopdrive train curriculum`).",
     )
     p.add_argument("--paths", action="store_true", help="also print each file's path")
-    p.set_defaults(func=scenarios_command)
     return p
 
 
@@ -41,7 +40,7 @@ def _describe(path) -> str | None:
         return f"(invalid: {err})"
 
 
-def scenarios_command(args: argparse.Namespace) -> int:
+def run(args: argparse.Namespace) -> int:
     """Print name, description (and path) of each bundled file."""
     from cosim.catalog import MATRIX_DIRS, SCENARIO_DIRS, bundled
 

@@ -9,7 +9,14 @@ from cosim.scenario.loader import load_scenario
 from cosim.scene.track_report import track_report
 
 
-def check_command(args: argparse.Namespace) -> int:
+def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    """Register `check` (its arguments; nothing heavy imported here)."""
+    p = sub.add_parser("check", help="validate a scenario file and say what it sets up")
+    p.add_argument("scenario", help="scenario name or file (TOML)")
+    return p
+
+
+def run(args: argparse.Namespace) -> int:
     """Print what the scenario sets up; every check of `run` without starting SUMO."""
     from agents.runs.checks import check_scenario
 

@@ -27,6 +27,39 @@ KEYBOARD = "keyboard"
 HOLD_S = 2.0  # [s] the last frame of a race stays up this long before the next race
 
 
+def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    """Register `drive` (its arguments; nothing heavy imported here)."""
+    p = sub.add_parser(
+        "drive",
+        help="drive a vehicle of a scenario yourself with the keyboard (needs a display)",
+        description="Open a window and drive one vehicle of a scenario with the arrow keys or "
+        "WASD (up/W throttle, down/S brake, left/A and right/D steer), in real time at the "
+        "scenario's 10 Hz control, beside the scenario's other vehicles and their drivers. "
+        "Esc or closing the window ends (finished races are kept). Writes the same "
+        "results.csv, results.json, trajectories.png and replays/ as `coopdrive run`.",
+        epilog="Example: coopdrive drive scenarios/stage4_bidirectional.toml --vehicle red",
+    )
+    p.add_argument("scenario", help="scenario file (TOML)")
+    p.add_argument(
+        "--vehicle",
+        default=None,
+        help="the vehicle you drive (default: the first human-kind vehicle, else the first)",
+    )
+    p.add_argument("--laps", type=int, default=1, help="number of races (default: 1)")
+    p.add_argument("--seed", type=int, default=None, help="run seed (default: the file's seed)")
+    p.add_argument(
+        "--out", default=None, help="output folder (default: runs/drive_<scenario name>)"
+    )
+    p.add_argument("--rays", action="store_true", help="draw the vehicles' rays")
+    p.add_argument(
+        "--force", action="store_true", help="replace what an earlier run wrote into --out"
+    )
+    p.add_argument(
+        "--speed", type=float, default=1.0, help="time scale: 0.5 = half speed (default: 1)"
+    )
+    return p
+
+
 class _QuitRequestedError(Exception):
     """Esc or the window's close button: stop after the races finished so far."""
 
@@ -143,7 +176,7 @@ class _Window:
         self.pg.display.quit()
 
 
-def drive_command(args: argparse.Namespace) -> int:
+def run(args: argparse.Namespace) -> int:
     """Validate, open the window, race with the keyboard driver, write what finished."""
     from agents.runs.checks import check_laps_and_seed, check_scenario, refuse_agents
     from agents.runs.output import replay_saver, write_results

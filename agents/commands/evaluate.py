@@ -10,7 +10,7 @@ import argparse
 from typing import Any
 
 
-def add_evaluate_parser(sub: Any) -> argparse.ArgumentParser:
+def add_parser(sub: Any) -> argparse.ArgumentParser:
     """The `evaluate` subcommand's arguments (called by `agents.cli`)."""
     p = sub.add_parser(
         "evaluate",
@@ -33,7 +33,7 @@ def add_evaluate_parser(sub: Any) -> argparse.ArgumentParser:
     return p
 
 
-def evaluate_command(args: argparse.Namespace) -> int:
+def run(args: argparse.Namespace) -> int:
     """`coopdrive evaluate`: the evaluation engine on the command line's matrix."""
     from agents.evaluation.engine import evaluate
 

@@ -25,7 +25,6 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("model", help="shipped model name (e.g. stage4) or a .npz / .zip file")
     p.add_argument("--format", required=True, choices=FORMATS, help="output format")
     p.add_argument("--out", required=True, help="file to write (e.g. stage4.onnx)")
-    p.set_defaults(func=export_command)
     return p
 
 
@@ -44,7 +43,7 @@ def model_file(ref: str) -> Path:
                       f"shipped: {known}")  # fmt: skip
 
 
-def export_command(args: argparse.Namespace) -> int:
+def run(args: argparse.Namespace) -> int:
     """Read the model, write it in the asked format, print what was written."""
     from agents.policy_formats import export, load_weights
     from agents.policy_io import PolicyFileError, read_manifest

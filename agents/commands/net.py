@@ -12,7 +12,7 @@ from cosim.errors import ConfigError, NetworkError
 CLI = "command line"
 
 
-def add_parser(sub: argparse._SubParsersAction) -> None:
+def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     """Register `net` and its subcommands (light: nothing heavy imported here)."""
     net = sub.add_parser(
         "net",
@@ -21,7 +21,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "that `coopdrive check` accepts. See docs/tracks.md.",
     )
     nsub = net.add_subparsers(dest="SUBCOMMAND", metavar="SUBCOMMAND")
-    net.set_defaults(func=lambda a: _no_sub(net))
+    net.set_defaults(net_parser=net)  # `run` prints its help when no SUBCOMMAND is given
 
     gen = nsub.add_parser(
         "generate",
@@ -72,10 +72,12 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     zoo.add_argument("--build", action="store_true", help="build the courses (cached)")
     zoo.add_argument("--limit", type=int, default=None, help="only the first N courses")
     zoo.set_defaults(func=zoo_command)
+    return net
 
 
-def _no_sub(parser: argparse.ArgumentParser) -> int:
-    parser.print_help()
+def run(args: argparse.Namespace) -> int:
+    """`coopdrive net` without a subcommand: its help, exit 2 (a subcommand sets its own)."""
+    args.net_parser.print_help()
     return 2
 
 

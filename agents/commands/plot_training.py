@@ -9,7 +9,7 @@ from agents.runs.limits import check_range
 from cosim.errors import ConfigError
 
 
-def add_parser(sub: argparse._SubParsersAction) -> None:
+def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     """Register the `plot-training` subcommand (light: no heavy imports here)."""
     p = sub.add_parser(
         "plot-training",
@@ -30,10 +30,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--bins", type=int, default=20, help="step bins of the reward terms (default: 20)"
     )
-    p.set_defaults(func=plot_training_command)
+    return p
 
 
-def plot_training_command(args: argparse.Namespace) -> int:
+def run(args: argparse.Namespace) -> int:
     """Check the arguments, then write the PNG and say where."""
     from agents.report.training_plots import stage_folders, training_figure
 

@@ -17,6 +17,42 @@ DEFAULT_SIZE = (640, 480)
 MAX_SIDE_PX = 4096
 
 
+def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    """Register `replay` (its arguments; nothing heavy imported here)."""
+    p = sub.add_parser(
+        "replay",
+        help="an animated GIF of a recorded race of a `run` output folder",
+        description="Draw race N of a `coopdrive run` output folder (its replays/race_NNNN.npz) "
+        "top-down into an animated GIF: track, lanes, obstacles, the controlled vehicles, "
+        "SUMO's own cars (orange), optionally the rays, and a HUD. For SUMO's own view, set "
+        "[sumo] fcd_output = true in the scenario: `run` then also writes each race's "
+        "--fcd-output into OUT/fcd/race_NNNN.fcd.xml (open it with sumo-gui or SUMO's tools).",
+        epilog="Example: coopdrive replay runs/stage4 --race 1 --out race1.gif --rays",
+    )
+    p.add_argument("results", help="output folder of `coopdrive run` (holds replays/)")
+    p.add_argument("--race", type=int, default=1, help="race number, 1-based (default: 1)")
+    p.add_argument("--out", required=True, help="GIF file to write, e.g. race1.gif")
+    p.add_argument("--rays", action="store_true", help="draw each vehicle's rays")
+    p.add_argument(
+        "--fps", type=float, default=10.0, help="playback frames per second (default: 10)"
+    )
+    p.add_argument(
+        "--every",
+        type=int,
+        default=2,
+        help="draw every K-th 0.1 s step (default: 2; with --fps 10 that is 2x real time)",
+    )
+    p.add_argument("--size", default="640x480", help="frame size WxH in px (default: 640x480)")
+    view = p.add_mutually_exclusive_group()
+    view.add_argument(
+        "--follow", default=None, metavar="NAME", help="follow this vehicle (default: the first)"
+    )
+    view.add_argument(
+        "--whole-track", action="store_true", help="show the whole track instead of following"
+    )
+    return p
+
+
 def parse_size(text: str) -> tuple[int, int]:
     """'640x480' -> (640, 480); ConfigError naming --size otherwise."""
     m = re.fullmatch(r"\s*(\d+)\s*[xX]\s*(\d+)\s*", text or "")
@@ -106,7 +142,7 @@ def gif_palette(colours: list[tuple[int, int, int]]):
     return pal
 
 
-def replay_command(args: argparse.Namespace) -> int:
+def run(args: argparse.Namespace) -> int:
     """Check the inputs, then render race --race of RESULTS into --out."""
     from agents.runs.replay_io import load_replay, replay_path
     from agents.viz.render import ReplayFrames

@@ -32,7 +32,7 @@ RESOLVED = "reproduce_matrix.toml"
 NEEDS_OWN_MODELS = frozenset({"caring_off"})
 
 
-def add_parser(sub: argparse._SubParsersAction) -> None:
+def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     """Register the `reproduce` subcommand (light: no heavy imports here)."""
     p = sub.add_parser(
         "reproduce",
@@ -90,7 +90,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help="no new races: rebuild the report from OUT's results",
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
-    p.set_defaults(func=reproduce_command)
+    return p
 
 
 def parse_models(items: list[str]) -> dict[str, Path]:
@@ -256,7 +256,7 @@ def matrix_toml(cells: list[dict[str, Any]], name: str = "reproduce") -> str:
     return "\n".join(lines)
 
 
-def reproduce_command(args: argparse.Namespace) -> int:
+def run(args: argparse.Namespace) -> int:
     """Check everything, evaluate the resolved matrix, then write the report."""
     from agents.evaluation.engine import evaluate
     from agents.report import load_results

@@ -30,6 +30,51 @@ if TYPE_CHECKING:
     from cosim.world.batch import WorldBatch
 
 
+def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    """Register `run` (its arguments; nothing heavy imported here)."""
+    p = sub.add_parser(
+        "run",
+        help="run the races of a scenario and write per-lap results and a trajectory plot",
+        description="Run the races of a scenario: each race starts every vehicle at the start "
+        "line and ends when all have finished or the time limit is reached. Prints a per-lap "
+        "table and writes results.csv, results.json and trajectories.png into --out. Each race "
+        "is stored in OUT/races/ as it ends: after an interruption (exit 130), the same command "
+        "with --resume runs only the rest. Exit status: 0 done, 1 runtime failure (SUMO died, "
+        "I/O), 2 bad input (nothing written), 130 interrupted.",
+    )
+    p.add_argument(
+        "scenario", help="scenario name (e.g. stage4_bidirectional) or file (TOML)"
+    )
+    p.add_argument(
+        "--laps", type=int, default=None, help="number of races (default: the file's laps)"
+    )
+    p.add_argument("--seed", type=int, default=None, help="run seed (default: the file's seed)")
+    p.add_argument("--out", default=None, help="output folder (default: runs/<scenario name>)")
+    p.add_argument("--gui", action="store_true", help="watch in sumo-gui (needs a display)")
+    p.add_argument(
+        "--delay", type=float, default=None, metavar="MS",
+        help="with --gui: wait MS milliseconds per 0.1 s step (default 100: real time)",
+    )  # fmt: skip
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument(
+        "--no-record", action="store_true", help="do not write replays/race_NNNN.npz recordings"
+    )
+    again = p.add_mutually_exclusive_group()
+    again.add_argument(
+        "--resume",
+        action="store_true",
+        help="continue the interrupted run in --out: only the races not yet stored there run "
+        "(same results as an uninterrupted run)",
+    )
+    again.add_argument(
+        "--force",
+        action="store_true",
+        help="replace what an earlier run wrote into --out (a non-empty --out is refused "
+        "otherwise)",
+    )
+    return p
+
+
 @dataclass(frozen=True)
 class _Plan:
     """A validated run: what `run_command` checked before anything is written."""
@@ -73,7 +118,7 @@ def _plan(args: argparse.Namespace) -> _Plan:
     return _Plan(cfg, laps, seed, total, gui, out, probe, record=not args.no_record)
 
 
-def run_command(args: argparse.Namespace) -> int:
+def run(args: argparse.Namespace) -> int:
     """Validate everything (the output folder too), then race, storing each race as it
     ends, then write the outputs from the stored races (`agents.runs.store`)."""
     from agents.runs import store as run_store

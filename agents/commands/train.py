@@ -14,6 +14,36 @@ from typing import Any
 from cosim.errors import ConfigError
 
 
+def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    """Register `train` (its arguments; nothing heavy imported here)."""
+    p = sub.add_parser(
+        "train",
+        help="train the four-stage PPO curriculum (imitation warm-up, PPO, evaluation)",
+        description="Train the stages of a curriculum file in order, each from the previous "
+        "stage's weights. Writes per stage: episodes.csv, evals.csv, checkpoints, policy.npz "
+        "and manifest.json; TensorBoard logs under OUT/tensorboard. Ctrl-C saves; --resume "
+        "continues.",
+    )
+    p.add_argument("curriculum", help="curriculum file, e.g. scenarios/curriculum.toml")
+    p.add_argument(
+        "--stage", type=int, default=1, help="start at stage N (earlier stages from --out)"
+    )
+    p.add_argument("--resume", action="store_true", help="continue an interrupted run in --out")
+    p.add_argument("--out", default=None, help="output folder (default: runs/train/<name>)")
+    p.add_argument(
+        "--ship", action="store_true", help="copy the trained models to agents/models/"
+    )
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--backend", choices=("local", "ray"), default="local",
+                       help="where PPO's worlds run: this process, or Ray actors")  # fmt: skip
+    p.add_argument("--workers", type=int, default=None,
+                       help="Ray actors (own process and SUMO each) sharing the worlds "
+                       "(default 2; needs --backend ray)")  # fmt: skip
+    p.add_argument("--ray-address", default=None,
+                       help="join this Ray cluster (default: a local Ray instance)")  # fmt: skip
+    return p
+
+
 class _StopFlag:
     """Set by SIGINT / SIGTERM: the trainer saves and stops at the next step."""
 
@@ -98,7 +128,7 @@ def ppo_env_factory(args: argparse.Namespace, n_worlds: int) -> Callable[..., An
     return make
 
 
-def train_command(args: argparse.Namespace) -> int:
+def run(args: argparse.Namespace) -> int:
     """Validate the curriculum, then train (Ctrl-C saves; --resume continues)."""
     from agents.training.config import load_curriculum
     from agents.training.curriculum import CurriculumRunner
