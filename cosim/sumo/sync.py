@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -156,6 +157,44 @@ class SumoSync:
         """Local -> SUMO coordinates."""
         off = self.offsets[world]
         return x + off[:, 0], y + off[:, 1]
+
+    # -- background traffic (cosim.sumo.traffic asks; the ids are composed here) --------
+    def traffic_id(self, world: int, tag: str) -> str:
+        """SUMO id of a traffic car of world `world`: ``w{world}_{tag}``."""
+        return f"w{world}_{tag}"
+
+    def add_vehicle_type(self, type_id: str, **kwargs: Any) -> None:
+        """Define a vehicle type in SUMO (`SumoBridge.add_vehicle_type`'s arguments)."""
+        assert self.bridge is not None
+        self.bridge.add_vehicle_type(type_id, **kwargs)
+
+    def remove_vehicle(self, vid: str) -> None:
+        """Remove a (traffic) vehicle from SUMO."""
+        assert self.bridge is not None
+        self.bridge.remove(vid)
+
+    def add_traffic_car(self, vid: str, **kwargs: Any) -> None:
+        """Insert a SUMO-driven car (`SumoBridge.add_traffic_vehicle`'s arguments)."""
+        assert self.bridge is not None
+        self.bridge.add_traffic_vehicle(vid, **kwargs)
+
+    def road_position(self, world: int, x_m: float, y_m: float) -> tuple[str, float, int]:
+        """SUMO's (edge, pos [m], lane) nearest to world `world`'s local point (x, y) [m]."""
+        assert self.bridge is not None
+        sx, sy = self.to_sumo(np.array([world]), np.array([x_m]), np.array([y_m]))
+        return self.bridge.road_position(float(sx[0]), float(sy[0]))
+
+    def add_route_from(self, world: int, edge: str, edges: list[str]) -> str:
+        """Add the route `edges` (SUMO ids) of world `world` that starts at `edge`; its id."""
+        assert self.bridge is not None
+        route_id = f"w{world}_from_{edge}"
+        self.bridge.add_route(route_id, edges)
+        return route_id
+
+    def add_stop(self, vid: str, edge: str, pos_m: float, lane: int, duration_s: float) -> None:
+        """A stop of a traffic car at (edge, pos, lane) for `duration_s` [s]."""
+        assert self.bridge is not None
+        self.bridge.add_stop(vid, edge, pos_m, lane, duration_s)
 
     # -- controlled vehicles ---------------------------------------------------------
     def add_controlled(

@@ -40,9 +40,8 @@ class TrafficManager:
 
     def declare_types(self) -> None:
         """Define the scenario's vehicle types in SUMO (after each SUMO start)."""
-        bridge = self.sumo.bridge
         for t in self.cfg.vtypes:
-            bridge.add_vehicle_type(
+            self.sumo.add_vehicle_type(
                 f"traffic_{t.id}",
                 length_m=t.length_m,
                 width_m=t.width_m,
@@ -65,7 +64,7 @@ class TrafficManager:
     def reset_world(self, w: int, present: set[str]) -> None:
         """Remove world w's cars (those still in SUMO: `present`) and re-arm its cars."""
         for vid in self._ids[w] & present:
-            self.sumo.bridge.remove(vid)
+            self.sumo.remove_vehicle(vid)
         self._ids[w] = set()
         self._pending[w] = list(range(len(self.cfg.cars)))
 
@@ -85,7 +84,7 @@ class TrafficManager:
 
     def _new_id(self, w: int, tag: str) -> str:
         self._serial += 1
-        vid = f"w{w}_{tag}{self._serial}"
+        vid = self.sumo.traffic_id(w, f"{tag}{self._serial}")
         self._ids[w].add(vid)
         return vid
 
@@ -96,7 +95,7 @@ class TrafficManager:
             lane = LANES[str(lane)]
         elif lane == "random":
             lane = int(rng.integers(0, 2))
-        self.sumo.bridge.add_traffic_vehicle(
+        self.sumo.add_traffic_car(
             self._new_id(w, f"flow{f}_"),
             route_id=self.sumo.route_id(w),
             type_id=f"traffic_{flow.vtype}",
@@ -110,8 +109,7 @@ class TrafficManager:
         moves up to 2 m along the lane onto an edge."""
         for ds in (0.0, 1.0, -1.0, 2.0, -2.0):
             x, y, _ = self.track.pose_on_lane(lane, s_m + ds)
-            sx, sy = self.sumo.to_sumo(np.array([w]), np.array([float(x)]), np.array([float(y)]))
-            road = self.sumo.bridge.road_position(float(sx[0]), float(sy[0]))
+            road = self.sumo.road_position(w, float(x), float(y))
             if not road[0].startswith(":"):
                 return road
         return road
@@ -123,10 +121,9 @@ class TrafficManager:
         route = [self.sumo.edge_id(w, e) for e in self.track.route]
         if edge not in route:
             raise ValueError(f"[traffic.cars] {car.id!r}: s_m = {car.s_m:g} is not on the course")
-        route_id = f"w{w}_from_{edge}"
-        self.sumo.bridge.add_route(route_id, route[route.index(edge) :])
+        route_id = self.sumo.add_route_from(w, edge, route[route.index(edge) :])
         vid = self._new_id(w, f"car_{car.id}_")
-        self.sumo.bridge.add_traffic_vehicle(
+        self.sumo.add_traffic_car(
             vid,
             route_id=route_id,
             type_id=f"traffic_{car.vtype}",
@@ -137,4 +134,4 @@ class TrafficManager:
         if car.stop_s_m is not None:
             s_edge, s_pos, s_lane = self._road(w, lane, car.stop_s_m)
             if s_edge in route[route.index(edge) :] and math.isfinite(car.stop_duration_s):
-                self.sumo.bridge.add_stop(vid, s_edge, s_pos, s_lane, car.stop_duration_s)
+                self.sumo.add_stop(vid, s_edge, s_pos, s_lane, car.stop_duration_s)
