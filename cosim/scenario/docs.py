@@ -8,7 +8,7 @@ import inspect
 import typing
 from pathlib import Path
 
-from cosim.scenario import schema
+from cosim.scenario import schema, traffic_tables
 from cosim.scenario.validate import describe_schema
 
 _HEADER = """# Scenario file format
@@ -29,7 +29,7 @@ are at most 1e4 in size; a string is at most 1000 characters and an array at mos
 entries unless the key says less. Driver options whose name ends in `_path` (e.g.
 `model_path`) are files relative to the scenario file that sets them, as every path here.
 
-This page is generated from `cosim/scenario/schema.py` by
+This page is generated from `cosim/scenario/schema.py` and `traffic_tables.py` by
 `python -m cosim.scenario.docs`; do not edit it by hand.
 """
 
@@ -67,12 +67,12 @@ def render() -> str:
         ("[obstacles]", schema.ObstacleConfig),
         ("[[obstacles.placements]]", schema.ObstaclePlacement),
         ("[[vehicles]]", schema.VehicleConfig),
-        ("[traffic]", schema.TrafficConfig),
-        ("[[traffic.vtypes]]", schema.VehicleTypeConfig),
-        ("[[traffic.flows]]", schema.FlowConfig),
-        ("[[traffic.cars]]", schema.SumoCarConfig),
-        ("[population]", schema.PopulationConfig),
-        ("[sumo]", schema.SumoConfig),
+        ("[traffic]", traffic_tables.TrafficConfig),
+        ("[[traffic.vtypes]]", traffic_tables.VehicleTypeConfig),
+        ("[[traffic.flows]]", traffic_tables.FlowConfig),
+        ("[[traffic.cars]]", traffic_tables.SumoCarConfig),
+        ("[population]", traffic_tables.PopulationConfig),
+        ("[sumo]", traffic_tables.SumoConfig),
     ]
     for title, cls in tables:
         parts.append(_table(cls, title))

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from cosim.scenario.schema import SUMO_OPTIONS, SumoConfig
+from cosim.scenario.traffic_tables import SUMO_OPTIONS, SumoConfig
 
 OUTPUT_FLAGS = {
     "fcd": "--fcd-output",

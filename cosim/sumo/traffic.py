@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from cosim.scenario.schema import TrafficConfig
+from cosim.scenario.traffic_tables import TrafficConfig
 from cosim.scene.track import Track
 from cosim.sumo.sync import SumoSync
 

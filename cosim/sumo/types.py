@@ -22,6 +22,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from cosim.errors import NetworkError, SimulationError
+from cosim.scenario.traffic_tables import CAR_FOLLOW_MODELS
 
 #: vehicle-type parameters `SumoBridge.add_vehicle_type(params=...)` accepts, mapped to the
 #: `vehicletype` setter that applies them (units as in SUMO: m, s, m/s, m/s^2).
@@ -42,26 +43,6 @@ VTYPE_PARAM_SETTERS: Mapping[str, str] = {
     "height": "setHeight",  # [m]
     "mass": "setMass",  # [kg]
 }
-
-#: car-following models a type can be created with (each gets a template vType that the
-#: bridge loads with every simulation, because TraCI cannot change a type's model).
-CAR_FOLLOW_MODELS: tuple[str, ...] = (
-    "Krauss",
-    "KraussOrig1",
-    "KraussPS",
-    "KraussX",
-    "SmartSK",
-    "Daniel1",
-    "IDM",
-    "IDMM",
-    "EIDM",
-    "PWagner2009",
-    "BKerner",
-    "Wiedemann",
-    "W99",
-    "ACC",
-    "CACC",
-)
 
 #: prefix of the template vType ids (``__cf_IDM`` ...).
 CF_TEMPLATE_PREFIX = "__cf_"
