@@ -223,6 +223,7 @@ def _cached_attempt(final: Path) -> int:
 # the modules whose verdict decides which draw of a seed is kept (`drivability_problem`)
 _CHECK_SOURCES = (
     "scene/track.py",
+    "scene/net_reader.py",
     "scene/lane_lines.py",
     "scene/lane_plan.py",
     "scene/track_report.py",

@@ -12,7 +12,7 @@ import numpy as np
 from matplotlib.patches import Polygon
 
 from agents.runs.races import RaceResult
-from cosim.scene.rays import rectangle_corners
+from cosim.scene.rectangles import rectangle_corners
 from cosim.scene.track import Track
 
 PAPER_COLOURS = {"blue": "#1f5fd6", "red": "#d62728"}

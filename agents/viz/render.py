@@ -17,7 +17,7 @@ import numpy as np
 os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
 import pygame
 
-from cosim.scene.rays import rectangle_corners
+from cosim.scene.rectangles import rectangle_corners
 
 if TYPE_CHECKING:
     from agents.runs.replay_io import Replay

@@ -2,7 +2,7 @@
 `SegmentGrid`) and the other rectangles of the same world, on the geometry the rays see.
 
 All shapes are closed sets: touching counts as a collision. Rectangles are given by their
-corners (M, 4, 2) [m] in order around the rectangle (`cosim.scene.rays.rectangle_corners`).
+corners (M, 4, 2) [m] in order around the rectangle (`cosim.scene.rectangles.rectangle_corners`).
 """
 
 from __future__ import annotations
@@ -12,8 +12,9 @@ import math
 import numba
 import numpy as np
 
+from cosim.scene.arrays import F64, I64, as_array
 from cosim.scene.grid import SegmentGrid, grid_kernel_args
-from cosim.scene.rays import _F64, _I64, _as, _rect_circles
+from cosim.scene.rays import _rect_circles
 
 _INF = math.inf
 
@@ -175,15 +176,15 @@ def check_collisions(
     ``hit_rect[i]``: lowest index of a rectangle of group ``veh_group[i]`` and owner other
     than ``veh_owner[i]`` that overlaps or touches vehicle i, -1 if none.
     """
-    corners = _as("corners", corners, _F64, (-1, 4, 2))
+    corners = as_array("corners", corners, F64, (-1, 4, 2))
     n = corners.shape[0]
-    segs = _as("static_segments", static_segments, _F64, (-1, 4))
-    rcorners = _as("rect_corners", rect_corners, _F64, (-1, 4, 2))
+    segs = as_array("static_segments", static_segments, F64, (-1, 4))
+    rcorners = as_array("rect_corners", rect_corners, F64, (-1, 4, 2))
     m = rcorners.shape[0]
-    rgroup = _as("rect_group", rect_group, _I64, (m,))
-    rowner = _as("rect_owner", rect_owner, _I64, (m,))
-    vgroup = _as("veh_group", veh_group, _I64, (n,))
-    vowner = _as("veh_owner", veh_owner, _I64, (n,))
+    rgroup = as_array("rect_group", rect_group, I64, (m,))
+    rowner = as_array("rect_owner", rect_owner, I64, (m,))
+    vgroup = as_array("veh_group", veh_group, I64, (n,))
+    vowner = as_array("veh_owner", veh_owner, I64, (n,))
     params, cell_start, cell_items, use_grid = grid_kernel_args(grid, segs.shape[0])
     hit_static = np.empty(n, dtype=np.bool_)
     hit_rect = np.empty(n, dtype=np.int64)
@@ -245,8 +246,8 @@ def collide_into(
 def point_in_rectangles(points: np.ndarray, rect_corners: np.ndarray) -> np.ndarray:
     """(P, M) bool: point p (P, 2) [m] lies in or on rectangle m (M, 4, 2) [m] (either
     winding order)."""
-    pts = _as("points", points, _F64, (-1, 2))
-    rc = _as("rect_corners", rect_corners, _F64, (-1, 4, 2))
+    pts = as_array("points", points, F64, (-1, 2))
+    rc = as_array("rect_corners", rect_corners, F64, (-1, 4, 2))
     edge = np.roll(rc, -1, axis=1) - rc  # (M, 4, 2), edge k from corner k to k + 1
     rel = pts[:, None, None, :] - rc[None, :, :, :]  # (P, M, 4, 2)
     cross = edge[None, :, :, 0] * rel[..., 1] - edge[None, :, :, 1] * rel[..., 0]

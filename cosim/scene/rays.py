@@ -14,6 +14,7 @@ import math
 import numba
 import numpy as np
 
+from cosim.scene.arrays import F64, I64, as_array, out_array
 from cosim.scene.grid import SegmentGrid, grid_kernel_args
 
 HIT_NONE = -1
@@ -287,39 +288,6 @@ def _cast_kernel(
     return 0, -1
 
 
-def _as(name: str, arr: np.ndarray, dtype: np.dtype, shape: tuple[int, ...]) -> np.ndarray:
-    """`arr` as a C-contiguous array of dtype with this shape; ``shape[0] == -1``: any length.
-
-    Written for speed (a few hundred ns): it is called a dozen times per ray cast.
-    """
-    if not (type(arr) is np.ndarray and arr.dtype == dtype and arr.flags.c_contiguous):
-        arr = np.ascontiguousarray(arr, dtype=dtype)
-    got = arr.shape
-    if len(got) != len(shape) or got[1:] != shape[1:] or (shape[0] != -1 and got[0] != shape[0]):
-        want = "(" + ", ".join("*" if w == -1 else str(w) for w in shape) + ")"
-        raise ValueError(f"{name} must have shape {want}, got {got}")
-    return arr
-
-
-def _out(name: str, arr: np.ndarray | None, dtype: np.dtype, shape: tuple[int, int]) -> np.ndarray:
-    """A new output array, or the caller's after checking it can be written in place."""
-    if arr is None:
-        return np.empty(shape, dtype=dtype)
-    if not (
-        type(arr) is np.ndarray
-        and arr.shape == shape
-        and arr.dtype == dtype
-        and arr.flags.c_contiguous
-        and arr.flags.writeable
-    ):
-        raise ValueError(f"{name} must be a writeable C-contiguous {dtype} array of shape {shape}")
-    return arr
-
-
-_F64 = np.dtype(np.float64)
-_I64 = np.dtype(np.int64)
-
-
 def cast_rays(
     origins: np.ndarray,
     yaws: np.ndarray,
@@ -342,23 +310,23 @@ def cast_rays(
     the rectangles (M, 4, 2) [m] whose group equals ``origin_group[i]`` and whose owner
     differs from ``origin_owner[i]``. ``dist`` is ``range_m`` and ``hit`` is -1 on a miss.
     """
-    origins = _as("origins", origins, _F64, (-1, 2))
+    origins = as_array("origins", origins, F64, (-1, 2))
     n = origins.shape[0]
-    yaws = _as("yaws", yaws, _F64, (n,))
-    angles = _as("angles_rad", angles_rad, _F64, (-1,))
-    segs = _as("static_segments", static_segments, _F64, (-1, 4))
-    corners = _as("rect_corners", rect_corners, _F64, (-1, 4, 2))
+    yaws = as_array("yaws", yaws, F64, (n,))
+    angles = as_array("angles_rad", angles_rad, F64, (-1,))
+    segs = as_array("static_segments", static_segments, F64, (-1, 4))
+    corners = as_array("rect_corners", rect_corners, F64, (-1, 4, 2))
     m = corners.shape[0]
-    rgroup = _as("rect_group", rect_group, _I64, (m,))
-    rowner = _as("rect_owner", rect_owner, _I64, (m,))
-    ogroup = _as("origin_group", origin_group, _I64, (n,))
-    oowner = _as("origin_owner", origin_owner, _I64, (n,))
+    rgroup = as_array("rect_group", rect_group, I64, (m,))
+    rowner = as_array("rect_owner", rect_owner, I64, (m,))
+    ogroup = as_array("origin_group", origin_group, I64, (n,))
+    oowner = as_array("origin_owner", origin_owner, I64, (n,))
     range_m = float(range_m)
     if not (range_m > 0.0 and math.isfinite(range_m)):
         raise ValueError(f"range_m must be a positive finite number of metres, got {range_m}")
     r = angles.shape[0]
-    out_dist = _out("out_dist", out_dist, _F64, (n, r))
-    out_hit = _out("out_hit", out_hit, _I64, (n, r))
+    out_dist = out_array("out_dist", out_dist, F64, (n, r))
+    out_hit = out_array("out_hit", out_hit, I64, (n, r))
     params, cell_start, cell_items, use_grid = grid_kernel_args(grid, segs.shape[0])
     code, index = _cast_kernel(
         origins,
@@ -426,50 +394,3 @@ def cast_rays_into(
         what = {1: "origin/yaw of vehicle", 2: "rect_corners", 3: "angles_rad"}[code]
         raise ValueError(f"{what} [{index}] is NaN or inf")
 
-
-@numba.njit(cache=True)
-def fill_rectangle_corners(
-    x: np.ndarray,
-    y: np.ndarray,
-    yaw: np.ndarray,
-    length: np.ndarray,
-    width: np.ndarray,
-    out: np.ndarray,
-) -> bool:
-    """Write the corners of M rectangles into `out` (M, 4, 2) [m] (numba, no allocation);
-    returns False if a length or width is negative."""
-    fwd = (1.0, -1.0, -1.0, 1.0)
-    left = (1.0, 1.0, -1.0, -1.0)
-    for i in range(x.shape[0]):
-        if length[i] < 0.0 or width[i] < 0.0:
-            return False
-        c = math.cos(yaw[i])
-        s = math.sin(yaw[i])
-        hl = 0.5 * length[i]
-        hw = 0.5 * width[i]
-        for k in range(4):
-            bx = fwd[k] * hl
-            by = left[k] * hw
-            out[i, k, 0] = x[i] + c * bx - s * by
-            out[i, k, 1] = y[i] + s * bx + c * by
-    return True
-
-
-def rectangle_corners(
-    x: np.ndarray | float,
-    y: np.ndarray | float,
-    yaw: np.ndarray | float,
-    length: np.ndarray | float,
-    width: np.ndarray | float,
-) -> np.ndarray:
-    """Corners (M, 4, 2) [m] of oriented rectangles (centre x, y [m], yaw [rad], length,
-    width [m]; broadcast, flattened), counter-clockwise: front-left, rear-left, rear-right,
-    front-right."""
-    xb, yb, yawb, lb, wb = (
-        np.ascontiguousarray(np.ravel(a), dtype=np.float64)
-        for a in np.broadcast_arrays(x, y, yaw, length, width)
-    )
-    out = np.empty((xb.shape[0], 4, 2), dtype=np.float64)
-    if not fill_rectangle_corners(xb, yb, yawb, lb, wb, out):
-        raise ValueError("length and width must be >= 0 [m]")
-    return out

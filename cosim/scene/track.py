@@ -9,10 +9,9 @@ s [m] along the reference from the first route edge's start, d [m] to its left.
 from __future__ import annotations
 
 import functools
-import itertools
 import math
 import os
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
@@ -24,135 +23,11 @@ import numpy as np
 from cosim.errors import NetworkError
 from cosim.scene import lane_lines as lines
 from cosim.scene import polyline as geo
+from cosim.scene.net_reader import chain_pieces, edge_starts, lane_pieces, read_net, route_edges
 from cosim.vehicle.state import wrap_angle_rad
 
 PROJECT_WINDOW = 50  # local projection search: segments either side of the hint
-_JOIN_TOL_M = 1e-3  # points closer than this are merged when lane pieces are chained [m]
-_SPUR_M = 2.0  # a back-step shorter than this is a piece overlap, not road [m]
 FRAME_MARGIN_M = 2.0  # the frame turns no tighter than the half road width + this [m]
-
-Piece = tuple[np.ndarray, float]  # (M, 2) lane shape [m] and its width [m]
-
-
-def _shape(lane: Any) -> np.ndarray:
-    """A sumolib lane's shape as an (M, 2) array [m]; NetworkError if not finite."""
-    shape = np.asarray([p[:2] for p in lane.getShape()], dtype=np.float64)
-    if not np.isfinite(shape).all():
-        raise NetworkError(f"lane {lane.getID()!r} has a shape with NaN or inf coordinates")
-    return shape
-
-
-def _read_net(net_file: Path) -> Any:
-    """sumolib network with internal (junction) lanes; NetworkError if missing or unreadable."""
-    if not net_file.is_file():
-        raise NetworkError(f"network file not found: {net_file}")
-    import sumolib
-
-    try:
-        return sumolib.net.readNet(str(net_file), withInternal=True)
-    except Exception as exc:  # sumolib raises bare SAX / value errors on bad files
-        raise NetworkError(f"{net_file}: not a readable SUMO network: {exc}") from exc
-
-
-def _route_edges(net: Any, net_file: Path, route: tuple[str, ...]) -> list[Any]:
-    """The route's sumolib edges, checked: known, not internal, consecutive ones connected."""
-    if not route:
-        raise NetworkError(f"{net_file}: route is empty")
-    edges = []
-    for eid in route:
-        if not net.hasEdge(eid):
-            raise NetworkError(f"{net_file}: route edge {eid!r} is not in the network")
-        edge = net.getEdge(eid)
-        if edge.getFunction() == "internal":
-            raise NetworkError(f"{net_file}: route edge {eid!r} is an internal junction edge")
-        if edge.getLaneNumber() < 1:
-            raise NetworkError(f"{net_file}: route edge {eid!r} has no lanes")
-        edges.append(edge)
-    for a, b in itertools.pairwise(edges):
-        if not a.getConnections(b):
-            raise NetworkError(
-                f"{net_file}: route edges {a.getID()!r} -> {b.getID()!r} are not connected"
-            )
-    return edges
-
-
-def _via_lanes(net: Any, edge: Any, lane_idx: int, nxt: Any, nxt_idx: int) -> list[Any]:
-    """Internal lanes from edge's lane_idx to nxt's nxt_idx, in order (empty if none)."""
-    for conn in edge.getConnections(nxt):
-        if conn.getFromLane().getIndex() != lane_idx or conn.getToLane().getIndex() != nxt_idx:
-            continue
-        chain: list[Any] = []
-        via = conn.getViaLaneID()
-        while via and len(chain) < 16:
-            lane = net.getLane(via)
-            chain.append(lane)
-            via = ""
-            for out in lane.getOutgoing():
-                if out.getToLane().getEdge() is nxt and out.getViaLaneID():
-                    via = out.getViaLaneID()
-        return chain
-    return []
-
-
-def _lane_pieces(net: Any, edges: list[Any], pick: Callable[[Any], int]) -> list[Piece]:
-    """Shapes and widths of lane pick(edge) of each edge, with junction lanes in between."""
-    pieces: list[Piece] = []
-    for i, edge in enumerate(edges):
-        lane = edge.getLanes()[pick(edge)]
-        pieces.append((_shape(lane), float(lane.getWidth())))
-        if i + 1 < len(edges):
-            nxt = edges[i + 1]
-            for via in _via_lanes(net, edge, pick(edge), nxt, pick(nxt)):
-                pieces.append((_shape(via), float(via.getWidth())))
-    return pieces
-
-
-def _chain(pieces: list[Piece]) -> tuple[np.ndarray, np.ndarray]:
-    """Join pieces into one polyline with SUMO's own vertices and the width of each segment.
-
-    Consecutive pieces share their end points (SUMO joins lanes exactly); a gap between two
-    pieces becomes a straight segment.
-    """
-    pts: list[np.ndarray] = []
-    wid: list[np.ndarray] = []
-    for shape, width in pieces:
-        if shape.shape[0] < 2 or geo.arc_length(shape)[-1] <= _JOIN_TOL_M:
-            continue
-        poly = geo.dedupe(shape, _JOIN_TOL_M)
-        pts.append(poly)
-        wid.append(np.full(poly.shape[0], width))
-    if not pts:
-        raise NetworkError("route lanes have zero length")
-    allp, allw = np.concatenate(pts), np.concatenate(wid)
-    keep = np.concatenate([[True], np.hypot(*np.diff(allp, axis=0).T) > _JOIN_TOL_M])
-    allp, allw = _drop_reversals(allp[keep], allw[keep])
-    return allp, allw[:-1]
-
-
-def _edge_starts(ref: np.ndarray, s: np.ndarray, nrm: np.ndarray, edges: list[Any]) -> np.ndarray:
-    """s [m] of the first point of each route edge's lane 0 (where on the course it starts)."""
-    firsts = np.array([_shape(e.getLanes()[0])[0] for e in edges])
-    ps, _, _ = geo.project_points(ref, s, firsts, normals=nrm)
-    return np.maximum.accumulate(np.clip(ps, 0.0, s[-1]))
-
-
-def _drop_reversals(pts: np.ndarray, wid: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Remove the short back-steps SUMO leaves where a lane overlaps the next piece (a lane
-    end past the junction lane's start on the inside of a curve): vertices where the line
-    turns back by more than 100 deg next to a segment shorter than _SPUR_M."""
-    cos_lim = math.cos(math.radians(100.0))
-    while len(pts) > 2:
-        seg = np.diff(pts, axis=0)
-        length = np.hypot(seg[:, 0], seg[:, 1])
-        u = seg / length[:, None]
-        dots = np.einsum("ij,ij->i", u[:-1], u[1:])
-        short = np.minimum(length[:-1], length[1:]) < _SPUR_M
-        bad = np.flatnonzero((dots < cos_lim) & short)
-        if bad.size == 0:
-            break
-        i = int(bad[0]) + 1  # the vertex where it turns back
-        pts, wid = np.delete(pts, i, axis=0), np.delete(wid, i)
-    return pts, wid
 
 
 def _dense(poly: np.ndarray, step_m: float) -> np.ndarray:
@@ -246,13 +121,14 @@ class Track:
             if not (math.isfinite(val) and val >= 0):
                 raise ValueError(f"{name} must be finite and >= 0, got {val}")
         path = Path(net_file)
-        net = _read_net(path)
-        edges = _route_edges(net, path, route)
+        net = read_net(path)
+        edges = route_edges(net, path, route)
         n_lanes = min(e.getLaneNumber() for e in edges)
 
-        chains = [_chain(_lane_pieces(net, edges, lambda e, k=k: k)) for k in range(n_lanes)]
-        top_pieces = _lane_pieces(net, edges, lambda e: e.getLaneNumber() - 1)
-        top = chains[-1] if all(e.getLaneNumber() == n_lanes for e in edges) else _chain(top_pieces)
+        chains = [chain_pieces(lane_pieces(net, edges, lambda e, k=k: k)) for k in range(n_lanes)]
+        top_pieces = lane_pieces(net, edges, lambda e: e.getLaneNumber() - 1)
+        uniform = all(e.getLaneNumber() == n_lanes for e in edges)
+        top = chains[-1] if uniform else chain_pieces(top_pieces)
         line0, w0 = chains[0]
         raw_ref = lines.offset_mitered(line0, w0 / 2.0) if n_lanes >= 2 else line0
         # the (s, d) frame: the divider, rounded where it turns tighter than the road is wide
@@ -321,7 +197,7 @@ class Track:
             left_border_d_m=_frozen(d_left),
             lane_yaw_unwrapped=_frozen(np.stack(lane_yaw)),
             lane_vertices=tuple(_frozen(line) for line, _ in chains),
-            edge_start_s_m=_frozen(_edge_starts(ref, s, nrm, edges)),
+            edge_start_s_m=_frozen(edge_starts(ref, s, nrm, edges)),
         )
 
     # ------------------------------------------------------------------ queries

@@ -9,7 +9,8 @@ import pytest
 from conftest import STAGE4, write_scenario
 
 from cosim.scenario.loader import load_scenario
-from cosim.scene.rays import cast_rays, rectangle_corners
+from cosim.scene.rays import cast_rays
+from cosim.scene.rectangles import rectangle_corners
 from cosim.scene.shapes import KIND_CONTROLLED, KIND_OBSTACLE, KIND_SUMO, SceneGeometry
 from cosim.sumo.coords import front_bumper_to_centre, sumo_angle_deg_to_yaw
 from cosim.sumo.sync import SumoCars

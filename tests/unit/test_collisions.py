@@ -9,7 +9,7 @@ import pytest
 
 from cosim.scene.collisions import check_collisions, point_in_rectangles
 from cosim.scene.grid import SegmentGrid
-from cosim.scene.rays import rectangle_corners
+from cosim.scene.rectangles import rectangle_corners
 
 NO_RECTS = np.zeros((0, 4, 2))
 NO_IDS = np.zeros(0, dtype=np.int64)

@@ -14,8 +14,8 @@ from cosim.scene.rays import (
     HIT_NONE,
     HIT_STATIC,
     cast_rays,
-    rectangle_corners,
 )
+from cosim.scene.rectangles import rectangle_corners
 
 NO_RECTS = np.zeros((0, 4, 2))
 NO_IDS = np.zeros(0, dtype=np.int64)
