@@ -143,7 +143,7 @@ class _Window:
 
     def on_step(self, world: WorldBatch) -> None:
         """Draw the world after a step, handle events, wait for the next real-time tick."""
-        from agents.viz.render import (
+        from agents.viz.frames import (
             TrackLines,
             follow_camera,
             frame_from_world,

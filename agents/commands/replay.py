@@ -82,7 +82,8 @@ def write_gif(
     the number of frames written. `follow`: vehicle index to follow, None = whole track."""
     from PIL import Image
 
-    from agents.viz.render import Renderer, follow_camera, surface_rgb, whole_track_camera
+    from agents.viz.frames import follow_camera, whole_track_camera
+    from agents.viz.render import Renderer, surface_rgb
 
     renderer = Renderer(size, rays=rays)
     import pygame
@@ -145,7 +146,7 @@ def gif_palette(colours: list[tuple[int, int, int]]):
 def run(args: argparse.Namespace) -> int:
     """Check the inputs, then render race --race of RESULTS into --out."""
     from agents.runs.replay_io import load_replay, replay_path
-    from agents.viz.render import ReplayFrames
+    from agents.viz.frames import ReplayFrames
 
     folder = Path(args.results)
     if not folder.is_dir():

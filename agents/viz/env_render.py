@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from agents.viz import render
+from agents.viz import frames, render
 
 if TYPE_CHECKING:
     from cosim.world.batch import WorldBatch
@@ -26,27 +26,27 @@ class PygameEnvRenderer:
     def __init__(self, size: tuple[int, int] = (640, 480)):
         self.size = (int(size[0]), int(size[1]))
         self._renderer = render.Renderer(self.size, rays=False, hud=True)
-        self._track: render.TrackLines | None = None
+        self._track: frames.TrackLines | None = None
         self._world_id = -1
         self._colours: tuple[str, ...] = ()
         self._screen = None
         self._last_s = 0.0
 
-    def _frame(self, world: WorldBatch, w: int) -> render.Frame:
+    def _frame(self, world: WorldBatch, w: int) -> frames.Frame:
         if id(world) != self._world_id:
             from agents.viz.plots import vehicle_colours
 
             self._world_id = id(world)
-            self._track = render.TrackLines.from_track(world.track)
+            self._track = frames.TrackLines.from_track(world.track)
             names = list(world.names)
             colours = vehicle_colours(names, {v.name: v.color for v in world.cfg.vehicles})
             self._colours = tuple(colours[n] for n in names)
-        return render.frame_from_world(world, self._colours, self._track, w, title=world.cfg.name)
+        return frames.frame_from_world(world, self._colours, self._track, w, title=world.cfg.name)
 
     def draw(self, world: WorldBatch, w: int, follow: int):
         """The pygame Surface of the current frame."""
         frame = self._frame(world, w)
-        return self._renderer.draw(frame, render.follow_camera(frame, follow))
+        return self._renderer.draw(frame, frames.follow_camera(frame, follow))
 
     def rgb(self, world: WorldBatch, w: int, follow: int) -> np.ndarray:
         """The frame as an (H, W, 3) uint8 array."""

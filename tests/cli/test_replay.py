@@ -10,17 +10,8 @@ from conftest import STAGE4, write_scenario
 from PIL import Image
 
 from agents.cli import main
-from agents.viz.render import (
-    BACKGROUND,
-    OBSTACLE,
-    ROAD,
-    SUMO_CAR,
-    Camera,
-    Frame,
-    Renderer,
-    TrackLines,
-    follow_camera,
-)
+from agents.viz.frames import Camera, Frame, TrackLines, follow_camera
+from agents.viz.render import BACKGROUND, OBSTACLE, ROAD, SUMO_CAR, Renderer
 
 BLUE = (0x1F, 0x5F, 0xD6)  # agents.viz.plots.PAPER_COLOURS
 RED = (0xD6, 0x27, 0x28)
