@@ -228,6 +228,7 @@ _CHECK_SOURCES = (
     "scene/lane_plan.py",
     "scene/track_report.py",
     "scene/polyline.py",
+    "scene/projection.py",
 )
 
 

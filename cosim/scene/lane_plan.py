@@ -13,6 +13,7 @@ import numpy as np
 
 from cosim.scene import lane_lines as lines
 from cosim.scene import polyline as geo
+from cosim.scene import projection as proj
 from cosim.scene.track import Track
 
 G_MPS2 = 9.81
@@ -49,14 +50,14 @@ def lane_plan(track: Track, lane: int, car_width_m: float) -> LanePlan:
     )
     source = track.lane_vertices[lane] if track.lane_vertices else track.lane_centres[lane]
     line = geo.resample(lines.fillet_within(source, corridor - FILLET_TOL_M), 0.25)
-    ps, pd, _ = geo.project_sequence(
+    ps, pd, _ = proj.project_sequence(
         track.reference, track.s, line, normals=track.reference_normals
     )
     order = np.argsort(ps, kind="stable")
     d = np.interp(track.s, ps[order], pd[order])
     reach = corridor + min(lines.JOG_TOL_M, corridor / 2.0)  # the fillets, and a jog cut
     d = np.clip(d, track.lane_offsets_m[lane] - reach, track.lane_offsets_m[lane] + reach)
-    pts = geo.point_at(track.reference, track.s, track.s, d, normals=track.reference_normals)
+    pts = proj.point_at(track.reference, track.s, track.s, d, normals=track.reference_normals)
     curv = lines.line_curvature(pts, track.ds_m)
     ds = np.hypot(*np.diff(pts, axis=0).T)
     out = []

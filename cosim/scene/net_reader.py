@@ -14,6 +14,7 @@ import numpy as np
 
 from cosim.errors import NetworkError
 from cosim.scene import polyline as geo
+from cosim.scene import projection as proj
 
 _JOIN_TOL_M = 1e-3  # points closer than this are merged when lane pieces are chained [m]
 _SPUR_M = 2.0  # a back-step shorter than this is a piece overlap, not road [m]
@@ -118,7 +119,7 @@ def chain_pieces(pieces: list[Piece]) -> tuple[np.ndarray, np.ndarray]:
 def edge_starts(ref: np.ndarray, s: np.ndarray, nrm: np.ndarray, edges: list[Any]) -> np.ndarray:
     """s [m] of the first point of each route edge's lane 0 (where on the course it starts)."""
     firsts = np.array([lane_shape(e.getLanes()[0])[0] for e in edges])
-    ps, _, _ = geo.project_points(ref, s, firsts, normals=nrm)
+    ps, _, _ = proj.project_points(ref, s, firsts, normals=nrm)
     return np.maximum.accumulate(np.clip(ps, 0.0, s[-1]))
 
 

@@ -23,6 +23,7 @@ import numpy as np
 from cosim.errors import NetworkError
 from cosim.scene import lane_lines as lines
 from cosim.scene import polyline as geo
+from cosim.scene import projection as proj
 from cosim.scene.net_reader import chain_pieces, edge_starts, lane_pieces, read_net, route_edges
 from cosim.vehicle.state import wrap_angle_rad
 
@@ -44,7 +45,7 @@ def _on_grid(
     ref: np.ndarray, s: np.ndarray, nrm: np.ndarray, pts: np.ndarray, *vals: np.ndarray
 ) -> list[np.ndarray]:
     """Project a dense chain onto the reference; its d (and vals) as functions of the grid s."""
-    ps, pd, _ = geo.project_sequence(ref, s, pts, PROJECT_WINDOW, normals=nrm)
+    ps, pd, _ = proj.project_sequence(ref, s, pts, PROJECT_WINDOW, normals=nrm)
     order = np.argsort(ps, kind="stable")
     return [np.interp(s, ps[order], v[order]) for v in (pd, *vals)]
 
@@ -155,7 +156,7 @@ class Track:
                 geo.arc_length(pts), geo.arc_length(line)[:-1], wid
             )  # width at each dense point (from its segment)
             d_k, w_k = _on_grid(ref, s, nrm, pts, seg_w)
-            c_k = geo.point_at(ref, s, s, d_k, normals=nrm)
+            c_k = proj.point_at(ref, s, s, d_k, normals=nrm)
             offsets.append(d_k)
             widths.append(w_k)
             centres.append(c_k)
@@ -165,8 +166,8 @@ class Track:
         left = lines.offset_mitered(top[0], top[1] / 2.0)
         (d_right,) = _on_grid(ref, s, nrm, _dense(right, dense_step))
         (d_left,) = _on_grid(ref, s, nrm, _dense(left, dense_step))
-        right_b = geo.point_at(ref, s, s, d_right, normals=nrm)
-        left_b = geo.point_at(ref, s, s, d_left, normals=nrm)
+        right_b = proj.point_at(ref, s, s, d_right, normals=nrm)
+        left_b = proj.point_at(ref, s, s, d_left, normals=nrm)
         caps = np.array([[*right_b[0], *left_b[0]], [*right_b[-1], *left_b[-1]]])
         segs = np.concatenate(
             [geo.polyline_to_segments(right_b), geo.polyline_to_segments(left_b), caps]
@@ -212,7 +213,7 @@ class Track:
         """World x, y [m] of track-relative (s_m, d_m); floats for scalars, else arrays."""
         scalar = np.ndim(s_m) == 0 and np.ndim(d_m) == 0
         shape = np.broadcast_shapes(np.shape(s_m), np.shape(d_m))
-        p = geo.point_at(
+        p = proj.point_at(
             self.reference, self.s, np.ravel(s_m), np.ravel(d_m), normals=self.reference_normals
         )
         if scalar:
@@ -233,7 +234,7 @@ class Track:
         self, points: np.ndarray, hint: np.ndarray | None = None, window: int = PROJECT_WINDOW
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(s [m], d [m], segment index) of world points (N, 2); hint = last indices (local)."""
-        return geo.project_points(
+        return proj.project_points(
             self.reference, self.s, points, hint, window, normals=self.reference_normals
         )
 
@@ -242,7 +243,7 @@ class Track:
     ) -> None:
         """`project` for the per-step hot loop, in place: `hint` (N,) int64 is read and
         updated; `points` (N, 2) must be C-contiguous float64. No checks."""
-        geo.project_into(
+        proj.project_into(
             self.reference,
             self.reference_normals,
             self.s,

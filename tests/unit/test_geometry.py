@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from cosim.scene import polyline as geo
+from cosim.scene import projection as proj
 
 
 def _circle(radius: float, n: int, ccw: bool = True, span_rad: float = np.pi) -> np.ndarray:
@@ -96,13 +97,13 @@ def test_project_known_points_on_l_shape() -> None:
             [12.0, -2.0],  # outside the corner: on the corner's bisector normal
         ]
     )
-    s, d, idx = geo.project_points(fine, s_ref, pts)
+    s, d, idx = proj.project_points(fine, s_ref, pts)
     assert np.allclose(s, [5.25, 5.25, 15.25, -2.0, 23.0, 10.0])
     assert np.allclose(d, [2.0, -3.0, -2.0, 1.0, 0.0, -2.0 * np.sqrt(2.0)])
     assert list(idx) == [10, 10, 30, 0, 39, 19]
-    assert np.allclose(geo.point_at(fine, s_ref, s, d), pts)
+    assert np.allclose(proj.point_at(fine, s_ref, s, d), pts)
     # on the coarse L the ends and the corner bisector are exact too
-    s_c, d_c, _ = geo.project_points(L_SHAPE, geo.arc_length(L_SHAPE), pts[3:])
+    s_c, d_c, _ = proj.project_points(L_SHAPE, geo.arc_length(L_SHAPE), pts[3:])
     assert np.allclose(s_c, s[3:]) and np.allclose(d_c, d[3:])
 
 
@@ -111,18 +112,18 @@ def test_project_circle_points_radially_and_round_trip() -> None:
     ref = _circle(30.0, 400, span_rad=1.5 * np.pi)
     s_ref = geo.arc_length(ref)
     th, r = th_v[5:395:10], np.linspace(24.0, 36.0, 39)  # points on vertex normals
-    s, d, _ = geo.project_points(ref, s_ref, np.column_stack([r * np.cos(th), r * np.sin(th)]))
+    s, d, _ = proj.project_points(ref, s_ref, np.column_stack([r * np.cos(th), r * np.sin(th)]))
     assert np.allclose(d, 30.0 - r, atol=1e-9)  # left of a ccw circle = towards the centre
     assert np.allclose(s, s_ref[5:395:10], atol=1e-9)
     # between vertices the frame stays radial: the foot and the point are on one ray
     p = np.array([[27.0 * np.cos(0.3), 27.0 * np.sin(0.3)]])
-    s1, d1, _ = geo.project_points(ref, s_ref, p)
-    foot = geo.point_at(ref, s_ref, s1, 0.0)[0]
+    s1, d1, _ = proj.project_points(ref, s_ref, p)
+    foot = proj.point_at(ref, s_ref, s1, 0.0)[0]
     assert foot[0] * p[0, 1] - foot[1] * p[0, 0] == pytest.approx(0.0, abs=1e-9)
     assert d1[0] == pytest.approx(np.hypot(*foot) - 27.0, abs=1e-9)
     rng = np.random.default_rng(0)
     ss, dd = rng.uniform(0.0, s_ref[-1], 200), rng.uniform(-8.0, 8.0, 200)
-    s2, d2, _ = geo.project_points(ref, s_ref, geo.point_at(ref, s_ref, ss, dd))
+    s2, d2, _ = proj.project_points(ref, s_ref, proj.point_at(ref, s_ref, ss, dd))
     assert np.allclose(s2, ss, atol=1e-9) and np.allclose(d2, dd, atol=1e-9)
 
 
@@ -130,23 +131,23 @@ def test_hinted_search_is_local() -> None:
     ref = geo.resample(np.array([[0.0, 0.0], [100.0, 0.0], [100.0, 20.0], [0.0, 20.0]]), 0.5)
     s_ref, nrm = geo.arc_length(ref), geo.normals(ref)
     pts = np.array([[50.0, 3.0], [50.0, 17.0]])  # near the first leg / the last leg
-    s_g, d_g, i_g = geo.project_points(ref, s_ref, pts, normals=nrm)
+    s_g, d_g, i_g = proj.project_points(ref, s_ref, pts, normals=nrm)
     assert np.allclose(s_g, [50.0, 170.0]) and np.allclose(d_g, [3.0, 3.0])  # west: left = south
-    s_h, d_h, i_h = geo.project_points(ref, s_ref, pts, hint=i_g + 7, window=20, normals=nrm)
+    s_h, d_h, i_h = proj.project_points(ref, s_ref, pts, hint=i_g + 7, window=20, normals=nrm)
     assert np.allclose(s_h, s_g) and np.allclose(d_h, d_g) and np.array_equal(i_h, i_g)
     # hint on the first leg for the point near the last leg: the local answer is the first leg
-    s_l, d_l, _ = geo.project_points(ref, s_ref, pts[1:], hint=i_g[:1], window=20)
+    s_l, d_l, _ = proj.project_points(ref, s_ref, pts[1:], hint=i_g[:1], window=20)
     assert s_l[0] == pytest.approx(50.0) and d_l[0] == pytest.approx(17.0)
     with pytest.raises(ValueError, match="hint"):
-        geo.project_points(ref, s_ref, pts, hint=np.zeros(3, dtype=int))
+        proj.project_points(ref, s_ref, pts, hint=np.zeros(3, dtype=int))
 
 
 def test_project_sequence_matches_global() -> None:
     ref = geo.resample(_circle(12.0, 50, span_rad=2 * np.pi - 0.5), 0.5)
     s_ref = geo.arc_length(ref)
     chain = geo.offset_polyline(ref, -2.5)[::2]  # outside of the circle, in driving order
-    s_q, d_q, i_q = geo.project_sequence(ref, s_ref, chain, window=10)
-    s_g, d_g, i_g = geo.project_points(ref, s_ref, chain)
+    s_q, d_q, i_q = proj.project_sequence(ref, s_ref, chain, window=10)
+    s_g, d_g, i_g = proj.project_points(ref, s_ref, chain)
     assert np.allclose(s_q, s_g) and np.allclose(d_q, d_g) and np.array_equal(i_q, i_g)
     assert np.allclose(d_q[1:-1], -2.5)
 
@@ -157,9 +158,9 @@ def test_input_checks() -> None:
     with pytest.raises(ValueError, match="NaN"):
         geo.headings(np.array([[0.0, 0.0], [np.nan, 1.0]]))
     with pytest.raises(ValueError, match="ref_s"):
-        geo.project_points(L_SHAPE, np.zeros(2), np.zeros((1, 2)))
+        proj.project_points(L_SHAPE, np.zeros(2), np.zeros((1, 2)))
     with pytest.raises(ValueError, match="points"):
-        geo.project_points(L_SHAPE, geo.arc_length(L_SHAPE), np.zeros(2))
+        proj.project_points(L_SHAPE, geo.arc_length(L_SHAPE), np.zeros(2))
     with pytest.raises(ValueError, match="span"):
         geo.curvature(L_SHAPE, 0)
     assert np.array_equal(geo.dedupe(np.array([[0, 0], [0, 1e-9], [1, 0]])), [[0, 0], [1, 0]])
