@@ -64,21 +64,12 @@ def race_plan(cell: Cell, seed: int, race: int) -> tuple[int, str, int]:
 
 
 def race_metrics(result: Any) -> dict[str, Any]:
-    """Per-race safety metrics between the controlled vehicles, from `agents.runs.metrics`:
+    """Per-race safety metrics between the controlled vehicles (`agents.runs.metrics`):
     ``close_calls`` (episodes of time-to-collision < 1.5 s, summed over vehicle pairs) and
     ``min_ttc_s`` (the least TTC [s] over pairs; null if no pair ever was on a collision
-    course). Uses `agents.runs.metrics.race_metrics(result)` if it exists, else its
-    `pair_safety`; {} without `agents.runs.metrics`."""
-    try:
-        from agents.runs import metrics
-    except ImportError:
-        return {}
-    fn = getattr(metrics, "race_metrics", None)
-    if fn is not None:
-        return {str(k): _plain(v) for k, v in dict(fn(result)).items()}
-    pair_safety = getattr(metrics, "pair_safety", None)
-    if pair_safety is None:
-        return {}
+    course)."""
+    from agents.runs.metrics import pair_safety
+
     names = list(result.trajectories)
     calls, least = 0, math.inf
     for i, a in enumerate(names):
