@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -111,3 +112,37 @@ def pose_to_sumo(
     for the bridge's per-step loop."""
     half = 0.5 * length_m
     return x_m + half * math.cos(yaw_rad), y_m + half * math.sin(yaw_rad), _nav_deg(yaw_rad)
+
+
+@numba.njit(cache=True)
+def front_poses_into(
+    state: np.ndarray,
+    moved: np.ndarray,
+    half_length_m: np.ndarray,
+    offsets_m: np.ndarray,
+    world_of: np.ndarray,
+    out: np.ndarray,
+) -> int:
+    """`pose_to_sumo` of every `moved` row of a dynamics state (N, 7) into `out` (N, 3):
+    front-bumper x, y [m] in SUMO's frame (local + `offsets_m[world_of[i]]`; `offsets_m`
+    empty: no offset) and SUMO angle [deg]. The same float operations as `pose_to_sumo`
+    (bit for bit), for the world step's fused front kernel; other rows are left as they are.
+    Returns the first moved row whose pose is not finite, -1 if none.
+    """
+    bad = -1
+    shift = offsets_m.shape[0] > 0
+    for i in range(state.shape[0]):
+        if not moved[i]:
+            continue
+        x, y, yaw = state[i, 0], state[i, 1], state[i, 2]
+        if shift:
+            x = x + offsets_m[world_of[i], 0]
+            y = y + offsets_m[world_of[i], 1]
+        half = half_length_m[i]
+        nav = (90.0 - math.degrees(yaw)) % 360.0
+        out[i, 0] = x + half * math.cos(yaw)
+        out[i, 1] = y + half * math.sin(yaw)
+        out[i, 2] = 0.0 if nav >= 360.0 else nav
+        if bad < 0 and not (math.isfinite(x + y + yaw) and math.isfinite(out[i, 0] + out[i, 1])):
+            bad = i
+    return bad

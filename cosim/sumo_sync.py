@@ -204,6 +204,20 @@ class SumoSync:
         except SimulationError as err:
             raise self._explained(err) from None
 
+    def move_front(self, ids: list[str], front_poses: list[list[float]]) -> None:
+        """`move` for poses already converted to SUMO's frame and terms (front-bumper x, y
+        [m], SUMO angle [deg]), as the world step's fused kernel writes them."""
+        assert self.bridge is not None
+        try:
+            self.bridge.move_front_poses(ids, front_poses)
+        except SimulationError as err:
+            raise self._explained(err) from None
+
+    def controlled_length_m(self, kind: str) -> float:
+        """Length [m] SUMO holds for a controlled vehicle of `kind` (its type's)."""
+        assert self.bridge is not None
+        return self.bridge._dims_of_type(HUMAN_TYPE if kind == "human" else AV_TYPE)[0]
+
     # -- obstacles -------------------------------------------------------------------
     def set_obstacles(self, world: int, boxes: np.ndarray) -> list[str]:
         """Replace world `world`'s obstacles by boxes (M, 5): x, y, yaw, length, width."""

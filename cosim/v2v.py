@@ -74,6 +74,16 @@ class V2VChannel:
         self.sent[worlds] = 0
         self.delivered[worlds] = 0
 
+    def begin_exchange(self, rng: np.random.Generator) -> tuple[int, int, np.ndarray]:
+        """Advance the channel's clock: (queue slot of this step's messages, slot arriving
+        now or -1, loss draws (one per link, none without loss)), for `_exchange_kernel`."""
+        depth = self.cfg.latency_steps + 1
+        slot = self._step % depth
+        self._step += 1
+        arrive = (self._step - depth) % depth if self._step >= depth else -1
+        draws = rng.random(len(self.sender)) if self.cfg.loss_prob > 0.0 else _NO_DRAWS
+        return slot, arrive, draws
+
     def exchange(
         self,
         payload: np.ndarray,
@@ -86,12 +96,8 @@ class V2VChannel:
         `payload` (N, payload_dim) float32, `positions_m` (N, 2), `active` (N,) bool.
         Returns (receiver, payload, sender position [m], sender) of the arrivals.
         """
-        depth = self.cfg.latency_steps + 1
-        slot = self._step % depth
-        self._step += 1
-        arrive = (self._step - depth) % depth if self._step >= depth else -1
+        slot, arrive, draws = self.begin_exchange(rng)
         n_links = len(self.sender)
-        draws = rng.random(n_links) if self.cfg.loss_prob > 0.0 else _NO_DRAWS
         idx = np.empty(n_links, dtype=np.int64)
         n_arrived = _exchange_kernel(
             self.sender,

@@ -49,6 +49,7 @@ from cosim.world_episodes import (  # noqa: F401 (OUT, STATUS_NAMES: part of thi
     WAITING,
     EpisodeMixin,
 )
+from cosim.world_fused import FusedStep
 from cosim.world_geometry import SceneGeometry
 from cosim.world_views import build_views
 
@@ -207,6 +208,10 @@ class WorldBatch(EpisodeMixin):
         watched[self.agent_slots if len(self.agent_slots) else slice(None)] = True
         self._unwatched = np.tile(~watched, self.B)
         self._started = False
+        # the step on fused numba kernels (cosim.world_fused); False: reference_step, the
+        # same results through the separate stages (kept for tests and profiling)
+        self.fused = True
+        self._fused = FusedStep(self)
 
     # -- set-up ------------------------------------------------------------------------
     def _partner_matrix(self) -> np.ndarray:
@@ -221,6 +226,12 @@ class WorldBatch(EpisodeMixin):
     # -- stepping ------------------------------------------------------------------------
     def step(self, agent_actions: np.ndarray | None = None) -> StepResult:
         """Advance every world by one control step (see the module docstring)."""
+        if self.fused:
+            return self._fused.step(agent_actions)
+        return self.reference_step(agent_actions)
+
+    def reference_step(self, agent_actions: np.ndarray | None = None) -> StepResult:
+        """`step` through the separate stages (what the fused kernels must reproduce)."""
         if not self._started:
             raise RuntimeError("call reset() before step()")
         acts = self._check_actions(agent_actions) if len(self.agent_slots) else None
