@@ -106,27 +106,23 @@ class WorldCase:
             self._instrument(self.prof)
 
     def _instrument(self, prof: common.Profiler) -> None:
-        """Wrap the world's stages (module functions too: this process is ours)."""
-        import cosim.dynamics
-        import cosim.world
+        """Wrap the world's stages (module functions too: this process is ours): SUMO's
+        calls, the fused step's three kernels, and the Python around them."""
+        import cosim.step_state as kernels
 
         w, sumo, geo = self.world, self.world.sumo, self.world.geometry
         w._push_to_sumo = prof.wrap("sumo.move", w._push_to_sumo)
+        sumo.move_front = prof.wrap("sumo.move", sumo.move_front)
         sumo.step = prof.wrap("sumo.step", sumo.step)
         sumo.read_cars = prof.wrap("sumo.read", sumo.read_cars)
-        cosim.dynamics.step = prof.wrap("dynamics", cosim.dynamics.step)
-        geo.cast = prof.wrap("sensors.rays", geo.cast)
-        geo.collisions = prof.wrap("sensors.collisions", geo.collisions)
-        geo.update_vehicles = prof.wrap("sensors.rectangles", geo.update_vehicles)
-        geo.set_sumo_cars = prof.wrap("sensors.rectangles", geo.set_sumo_cars)
+        kernels.front = prof.wrap("kernel.front", kernels.front)
+        kernels.dynamics = prof.wrap("kernel.front", kernels.dynamics)
+        kernels.post = prof.wrap("kernel.post", kernels.post)
+        kernels.observe = prof.wrap("kernel.observe", kernels.observe)
+        geo.set_sumo_cars = prof.wrap("rest.sumo_rects", geo.set_sumo_cars)
         w._check_actions = prof.wrap("rest.checks", w._check_actions)
         w._retry_waiting = prof.wrap("rest.checks", w._retry_waiting)
-        w._project = prof.wrap("rest.projection", w._project)
-        w._score = prof.wrap("rest.score", w._score)
-        w.v2v.exchange = prof.wrap("rest.v2v", w.v2v.exchange)
-        cosim.world.build_observations = prof.wrap(
-            "rest.observation", cosim.world.build_observations
-        )
+        w._handle_crashes = prof.wrap("rest.crashes", w._handle_crashes)
 
     def run(self, n: int, seed: int) -> dict[str, Any]:
         """Reset with `seed`, then n world steps; an episode that ends is restarted untimed."""
@@ -388,12 +384,9 @@ def report(machine: dict, raw: dict, args: argparse.Namespace, total_s: float) -
     prof = _profile(res["stage4_prof"])
     cats = {
         "SUMO (step, moves, reads)": ("sumo.step", "sumo.move", "sumo.read"),
-        "dynamics": ("dynamics",),
-        "sensors (rays, collisions, rectangles)":
-            ("sensors.rays", "sensors.collisions", "sensors.rectangles"),
-        "rest (checks, projection, score, v2v, obs, other)": (
-            "rest.checks", "rest.projection", "rest.score", "rest.v2v", "rest.observation",
-            "rest.other",
+        "kernels (front, post, observe)": ("kernel.front", "kernel.post", "kernel.observe"),
+        "rest (checks, crashes, SUMO rects, other)": (
+            "rest.checks", "rest.crashes", "rest.sumo_rects", "rest.other",
         ),
     }  # fmt: skip
     print(f"    where the time goes (instrumented run: {prof['total']:.0f} us/step):")

@@ -13,9 +13,10 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from cosim import rewards, step_kernels
+from cosim import rewards, step_kernels, step_state
 from cosim.drivers import act_all
 from cosim.observation import POSITION_SCALE_M
+from cosim.step_state import FIELDS, StepState
 from cosim.sumo_vehicles import _FEW
 from cosim.track import PROJECT_WINDOW
 from cosim.world_episodes import FINISHED
@@ -48,47 +49,73 @@ class FusedStep:
         self.n_actions = w.B * len(w.agent_slots) * 2
         self.h = float(w.dt_s) / int(w.cfg.physics.substeps)
         self.substeps = int(w.cfg.physics.substeps)
-        t, grid = w.track, w.geometry.grid
-        self.grid = (grid.params, grid.cell_start, grid.cell_items, grid.segments)
-        self.project = (t.reference, t.reference_normals, t.s, PROJECT_WINDOW)
-        self.lane_table = (t.s, float(t.ds_m), t._lane_table)
-        self.score = (
-            w.V, w.lane, t.gate_s_m, float(t.finish_s_m), w.last_gate, w.best_s, w.prev_steer,
-            w._partner_weights, w._weights, float(w.dt_s), w._smooth_rad,
-            w._smooth_min_speed_mps, w._buf.scratch, w._buf.own, w._buf.other,
-            w._buf.finished,
-        )  # fmt: skip
         self.n_terms = len(rewards.TERMS)
-        v2v = w.v2v
-        self.use_v2v = v2v.n_links > 0
-        self.v2v = (v2v.sender, v2v.receiver, v2v.link_world)
-        self.v2v_bufs = (v2v._payload, v2v._pos, v2v._ok, v2v.sent, v2v.delivered)
-        self.link_idx = np.zeros(v2v.n_links, dtype=np.int64)
-        self.flags = (w.V, FINISHED, w._unwatched)
+        self.use_v2v = w.v2v.n_links > 0
+        self.link_idx = np.zeros(w.v2v.n_links, dtype=np.int64)
+        self.st: StepState | None = None  # bound at the first step (needs SUMO's lengths)
+        self._bound_buf: tuple | None = None
 
     def _lengths(self) -> np.ndarray:
         w = self.world
         kinds = [w.kind[int(v)] for v in w.slot_of]
         return 0.5 * np.array([w.sumo.controlled_length_m(k) for k in kinds])
 
+    def _bind(self) -> StepState:
+        """The `StepState` of the world's arrays (again when the rectangle buffer grew)."""
+        w, geo, t = self.world, self.world.geometry, self.world.track
+        if self.half_length is None:
+            self.half_length = self._lengths()
+        grid, v2v, buf = geo.grid, w.v2v, w._buf
+        corners, group, owner, kind = geo._buf
+        self._bound_buf = geo._buf
+        f = {
+            "agent_idx": w._agent_idx, "status": w.status, "steer": self.steer,
+            "throttle": self.throttle, "racing": self.racing, "timed": self.timed,
+            "state": w.state, "packed": w.params._packed, "h": self.h,
+            "substeps": self.substeps, "half_length": self.half_length,
+            "offsets": self.offsets, "world_of": geo.world_of, "front": self.front,
+            "hint": w.hint, "hint_in": self.hint_in, "s": w.s, "d": w.d,
+            "ref": t.reference, "nrm": t.reference_normals, "ref_s": t.s,
+            "window": PROJECT_WINDOW, "length": geo._length, "width": geo._width,
+            "rect_corners": corners, "rect_group": group, "rect_owner": owner,
+            "rect_kind": kind, "owner": geo.owner, "lane_grid": t.s, "ds": float(t.ds_m),
+            "lane_table": t._lane_table, "lane_now": buf.lane, "grid_params": grid.params,
+            "cell_start": grid.cell_start, "cell_items": grid.cell_items,
+            "segs": grid.segments, "hit_static": geo._hit_static, "hit_rect": geo._hit_rect,
+            "n_vehicles": w.V, "lane_assigned": w.lane, "gate_s": t.gate_s_m,
+            "finish_s": float(t.finish_s_m), "last_gate": w.last_gate, "best_s": w.best_s,
+            "prev_steer": w.prev_steer, "partner_w": w._partner_weights,
+            "weights": w._weights, "dt_s": float(w.dt_s), "smooth_rad": w._smooth_rad,
+            "smooth_min_mps": w._smooth_min_speed_mps, "scratch": buf.scratch,
+            "own_gates": buf.own, "other_gates": buf.other, "finished": buf.finished,
+            "term_sums": w.term_sums, "racing_now": self.racing_now,
+            "angles": w.ray_angles_rad, "range_m": float(w.range_m), "rays_m": w.rays_m,
+            "ray_hit": w.ray_hit, "top_speed_mps": float(w.params.top_speed_mps),
+            "payload": w._payload, "sender": v2v.sender, "receiver": v2v.receiver,
+            "link_world": v2v.link_world, "loss_prob": float(v2v.cfg.loss_prob),
+            "v2v_range_m": float(v2v.cfg.range_m), "buf_payload": v2v._payload,
+            "buf_pos": v2v._pos, "buf_ok": v2v._ok, "sent": v2v.sent,
+            "delivered": v2v.delivered, "link_idx": self.link_idx,
+            "lane_flag": w._lane_flag, "slots": int(w.layout.partner_slots),
+            "scale": POSITION_SCALE_M, "observation": w.observation,
+            "done_from": FINISHED, "unwatched": w._unwatched, "steps": w.steps,
+            "limit_steps": int(w._limit_steps),
+        }  # fmt: skip
+        self.st = StepState(*(f[name] for name in FIELDS))
+        return self.st
+
     def step(self, agent_actions: Any) -> StepResult:
         """One world step (see `cosim.world`); the same results as the reference step."""
         w = self.world
         if not w._started:
             raise RuntimeError("call reset() before step()")
-        if self.half_length is None:
-            self.half_length = self._lengths()
+        st = self.st if w.geometry._buf is self._bound_buf else self._bind()
         flat = self._actions(agent_actions)
         do_dynamics = not w.drivers
-        front_args = (
-            self.steer, self.throttle, self.racing, self.timed, do_dynamics, w.state,
-            w.params._packed, self.h, self.substeps, self.half_length, self.offsets,
-            w.geometry.world_of, self.front,
-        )  # fmt: skip
-        code, bad = step_kernels.step_front(flat, w._agent_idx, w.status, True, *front_args)
+        code, bad = step_state.front(st, flat, True, do_dynamics)
         if code == step_kernels.HAS_WAITING:
             w._retry_waiting()
-            code, bad = step_kernels.step_front(flat, w._agent_idx, w.status, False, *front_args)
+            code, bad = step_state.front(st, flat, False, do_dynamics)
         if code >= 0:
             w._check_actions(agent_actions)  # raises the reference step's error
         racing = self.racing
@@ -103,7 +130,7 @@ class FusedStep:
         if w._any_pending_readback:
             w._readback_obstacles()
         w.geometry.set_sumo_cars(cars)
-        return self._after_sumo(racing)
+        return self._after_sumo()
 
     def _actions(self, agent_actions: Any) -> np.ndarray:
         """The agents' actions flat (B * A * 2) as given (checked and clipped in numba)."""
@@ -124,10 +151,7 @@ class FusedStep:
             out = np.clip(act_all([w.drivers[g] for g in drv_idx], views), -1.0, 1.0)
             self.steer[drv_idx] = out[:, 0]
             self.throttle[drv_idx] = out[:, 1]
-        return step_kernels.step_dynamics(
-            w.state, self.steer, self.throttle, w.params._packed, self.h, self.substeps,
-            racing, self.half_length, self.offsets, w.geometry.world_of, self.front,
-        )  # fmt: skip
+        return step_state.dynamics(self.st)
 
     def _push(self, racing: np.ndarray, bad: int) -> None:
         """The racing vehicles' poses into SUMO: the kernel's SUMO poses for as many as the
@@ -144,19 +168,16 @@ class FusedStep:
         ids = w._sumo_ids
         w.sumo.move_front([ids[g] for g in idx.tolist()], self.front[idx].tolist())
 
-    def _after_sumo(self, racing: np.ndarray) -> StepResult:
+    def _after_sumo(self) -> StepResult:
         """Projection to scoring (one kernel), finishes and crashes, then observations."""
-        w, geo, n = self.world, self.world.geometry, self.world.N
+        w, n = self.world, self.world.N
+        st = self.st if w.geometry._buf is self._bound_buf else self._bind()
         crash = np.empty(n, dtype=np.int64)
         terms = np.empty((n, self.n_terms))
         reward = np.empty(n)
-        corners, group, owner, kind = geo._all
-        any_finished, any_crash, err, index = step_kernels.step_post(
-            w.state, racing, self.timed, w.hint, self.hint_in, w.s, w.d, *self.project,
-            geo._length, geo._width, geo._veh_corners, geo._veh_group, geo.world_of,
-            geo.owner, *self.lane_table, w._buf.lane, *self.grid, corners, group, owner, kind,
-            geo._hit_static, geo._hit_rect, crash, *self.score, terms, w.term_sums, reward,
-        )  # fmt: skip
+        any_finished, any_crash, err, index = step_state.post(
+            st, len(w.geometry._all[0]), crash, terms, reward
+        )
         if err:
             what = "corners" if err == 1 else "rect_corners"
             raise ValueError(f"{what}[{index}] contain NaN or inf")
@@ -186,21 +207,15 @@ class FusedStep:
 
     def _observe(self, done: np.ndarray, truncated: np.ndarray, over: np.ndarray) -> None:
         """Rays, payload, V2V, observation rows and episode flags (one kernel)."""
-        w, geo = self.world, self.world.geometry
+        w = self.world
         if self.use_v2v:
-            v2v = w.v2v
-            slot, arrive, draws = v2v.begin_exchange(w.rng)
-            v2v_args = (True, *self.v2v, draws, v2v.cfg.loss_prob, v2v.cfg.range_m, slot, arrive)
+            slot, arrive, draws = w.v2v.begin_exchange(w.rng)
         else:
-            v2v_args = (False, *self.v2v, _NO_ACTIONS, 0.0, np.inf, 0, -1)
-        corners, group, owner, _ = geo._all
-        err, index = step_kernels.step_observe(
-            w.status, self.racing_now, w.state, w.ray_angles_rad, w.range_m, *self.grid,
-            corners, group, owner, geo.world_of, geo.owner, w.rays_m, w.ray_hit,
-            w.params.top_speed_mps, w._payload, *v2v_args, *self.v2v_bufs, self.link_idx,
-            w._lane_flag, w.layout.partner_slots, POSITION_SCALE_M, w.observation,
-            *self.flags, w.steps, w._limit_steps, done, truncated, over,
-        )  # fmt: skip
+            slot, arrive, draws = 0, -1, _NO_ACTIONS
+        n_rects = len(w.geometry._all[0])
+        err, index = step_state.observe(
+            self.st, n_rects, self.use_v2v, draws, slot, arrive, done, truncated, over
+        )
         if err:
             what = {1: "origin/yaw of vehicle", 2: "rect_corners", 3: "angles_rad"}[err]
             raise ValueError(f"{what} [{index}] is NaN or inf")
