@@ -146,3 +146,45 @@ def front_poses_into(
         if bad < 0 and not (math.isfinite(x + y + yaw) and math.isfinite(out[i, 0] + out[i, 1])):
             bad = i
     return bad
+
+
+@numba.njit(cache=True)
+def _sumo_angles_to_yaw_into(angle_deg: np.ndarray, out: np.ndarray) -> None:
+    """`sumo_angle_deg_to_yaw` of an array, the same float operations as its numpy path."""
+    for i in range(angle_deg.shape[0]):
+        a = np.pi - (np.pi - (90.0 - angle_deg[i]) * (np.pi / 180.0)) % _TWO_PI
+        out[i] = a + _TWO_PI if a <= -np.pi else a
+
+
+@numba.njit(cache=True)
+def _centres_into(
+    xy: np.ndarray, cos_yaw: np.ndarray, sin_yaw: np.ndarray, lw: np.ndarray,
+    out_x: np.ndarray, out_y: np.ndarray, out_len: np.ndarray, out_wid: np.ndarray,
+) -> bool:  # fmt: skip
+    """`front_bumper_to_centre` of arrays given cos / sin of the yaws; False for a length
+    that is negative or not finite (nothing useful written then)."""
+    for i in range(xy.shape[0]):
+        half = 0.5 * lw[i, 0]
+        if not (half >= 0.0 and half < math.inf):
+            return False
+        out_x[i] = xy[i, 0] - half * cos_yaw[i]
+        out_y[i] = xy[i, 1] - half * sin_yaw[i]
+        out_len[i] = lw[i, 0]
+        out_wid[i] = lw[i, 1]
+    return True
+
+
+def sumo_poses_to_centres(
+    xy_front: FloatArray, angle_deg: FloatArray, length_width_m: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
+    """SUMO's front-bumper positions (K, 2) [m], angles (K,) [deg] and sizes (K, 2) [m]
+    -> centre x, y [m], yaw [rad], length, width [m] (K,) each: what
+    `sumo_angle_deg_to_yaw` and `front_bumper_to_centre` give, bit for bit, in two numba
+    passes around numpy's cos and sin (the bridge's per-step read of SUMO's cars)."""
+    k = angle_deg.shape[0]
+    yaw = np.empty(k)
+    _sumo_angles_to_yaw_into(angle_deg, yaw)
+    x, y, length, width = np.empty(k), np.empty(k), np.empty(k), np.empty(k)
+    if not _centres_into(xy_front, np.cos(yaw), np.sin(yaw), length_width_m, x, y, length, width):
+        raise _bad_length(length_width_m[:, 0])
+    return x, y, yaw, length, width

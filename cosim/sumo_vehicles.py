@@ -21,6 +21,7 @@ from cosim.sumo_coords import (
     front_bumper_to_centre,
     pose_to_sumo,
     sumo_angle_deg_to_yaw,
+    sumo_poses_to_centres,
     yaw_to_sumo_angle_deg,
 )
 from cosim.sumo_types import ControlledRecord, SumoVehicles
@@ -341,13 +342,10 @@ class VehicleCommands:
             lw = np.fromiter(chain.from_iterable(dims), np.float64, 2 * n)
         except KeyError:
             lw = np.array([self._dims_of_type(t) for t in types], dtype=np.float64)
-        lw = lw.reshape(n, 2)
-        length_m = np.ascontiguousarray(lw[:, 0])
-        yaw = sumo_angle_deg_to_yaw(angle)
-        cx, cy = front_bumper_to_centre(xy[:, 0], xy[:, 1], yaw, length_m)
+        cx, cy, yaw, length_m, width_m = sumo_poses_to_centres(xy, angle, lw.reshape(n, 2))
         return SumoVehicles(
-            ids=tuple(ids), x=cx, y=cy, yaw=yaw, speed_mps=speed,  # type: ignore[arg-type]
-            length_m=length_m, width_m=np.ascontiguousarray(lw[:, 1]), type_ids=tuple(types),
+            ids=tuple(ids), x=cx, y=cy, yaw=yaw, speed_mps=speed, length_m=length_m,
+            width_m=width_m, type_ids=tuple(types),
         )  # fmt: skip
 
     def _getters(self, api: Any) -> tuple[Any, Any, Any]:
