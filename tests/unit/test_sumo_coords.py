@@ -133,3 +133,48 @@ def test_scalar_fast_path_agrees_with_the_checked_conversions() -> None:
         xf, yf, nav = pose_to_sumo(float(x), float(y), float(yaw), float(length))
         assert (xf, yf) == centre_to_front_bumper(float(x), float(y), float(yaw), float(length))
         assert nav == yaw_to_sumo_angle_deg(float(yaw)) and 0.0 <= nav < 360.0
+
+
+def test_bulk_conversions_match_the_scalar_and_numpy_paths_bit_for_bit() -> None:
+    """The numba passes of the per-step hot path give exactly what the reference
+    functions give (the world's results must not move by one bit)."""
+    from cosim.sumo_coords import (
+        front_bumper_to_centre,
+        front_poses_into,
+        pose_to_sumo,
+        sumo_angle_deg_to_yaw,
+        sumo_poses_to_centres,
+    )
+
+    rng = np.random.default_rng(5)
+    n = 5000
+    ang = np.concatenate([rng.uniform(0.0, 360.0, n - 6), [0.0, 90.0, 180.0, 270.0, 360.0, -0.0]])
+    xy = rng.uniform(-800.0, 800.0, (n, 2))
+    lw = np.column_stack([rng.uniform(0.0, 12.0, n), rng.uniform(0.5, 3.0, n)])
+    x, y, yaw, length, width = sumo_poses_to_centres(xy, ang, lw)
+    yaw_ref = sumo_angle_deg_to_yaw(ang)
+    x_ref, y_ref = front_bumper_to_centre(xy[:, 0], xy[:, 1], yaw_ref, lw[:, 0].copy())
+    pairs = ((x, x_ref), (y, y_ref), (yaw, yaw_ref), (length, lw[:, 0]), (width, lw[:, 1]))
+    for got, want in pairs:
+        assert got.tobytes() == np.ascontiguousarray(want).tobytes()
+    with pytest.raises(ValueError):
+        sumo_poses_to_centres(xy[:2], ang[:2], np.array([[1.0, 1.0], [-1.0, 1.0]]))
+
+    state = np.zeros((n, 7))
+    state[:, :2] = xy
+    state[:, 2] = rng.uniform(-np.pi, np.pi, n)
+    half = 0.5 * lw[:, 0]
+    moved = rng.random(n) < 0.8
+    offsets = np.array([[0.0, 0.0], [1000.0, -250.5]])
+    world = rng.integers(0, 2, n)
+    out = np.full((n, 3), -7.0)
+    assert front_poses_into(state, moved, half, offsets, world, out) == -1
+    for i in range(n):
+        if not moved[i]:
+            assert (out[i] == -7.0).all()
+            continue
+        sx, sy = state[i, 0] + offsets[world[i], 0], state[i, 1] + offsets[world[i], 1]
+        assert tuple(out[i]) == pose_to_sumo(float(sx), float(sy), float(state[i, 2]), lw[i, 0])
+    state[3, 1] = np.nan
+    moved[3] = True
+    assert front_poses_into(state, moved, half, np.zeros((0, 2)), world, out) == 3
