@@ -156,7 +156,8 @@ class VehicleCommands:
     ) -> None:
         """moveToXY each vehicle to its (front-bumper x, y [m], SUMO angle [deg]); one SUMO
         dropped is re-added there."""
-        move = api.vehicle.moveToXY
+        raw = getattr(api, "_libsumo", None)  # the compiled function: no wrapper per call
+        move = getattr(raw, "vehicle_moveToXY", None) or api.vehicle.moveToXY
         for vid, (xf, yf, nav) in zip(ids, front_poses, strict=True):
             try:
                 move(vid, "", -1, xf, yf, nav, KEEP_ROUTE_FREE, MATCH_THRESHOLD_M)
