@@ -471,7 +471,7 @@ class FloorCase:
         """n steps (continuing the endless lap; `seed` unused): move both cars, step, the
         bridge's id-list reads, pose reads."""
         api = self.api
-        move, step = api.vehicle.moveToXY, api.simulationStep
+        move, step = api._libsumo.vehicle_moveToXY, api.simulationStep  # as the bridge
         id_list, arrived = api.vehicle.getIDList, api.simulation.getArrivedIDList
         gp, ga = api.vehicle.getPosition, api.vehicle.getAngle
         ids, poses, lap = self.ids, self.poses, len(self.poses[0])
@@ -553,7 +553,7 @@ class TrafficFloorCase:
         gp, ga, gs = raw.vehicle_getPosition, raw.vehicle_getAngle, raw.vehicle_getSpeed
         fromiter, flat, f64 = np.fromiter, chain.from_iterable, np.float64
         tr, now, elapsed = self.traffic, time.perf_counter, 0.0
-        move, poses, ours = self.api.vehicle.moveToXY, self.poses, frozenset(LAP_AV_IDS)
+        move, poses, ours = raw.vehicle_moveToXY, self.poses, frozenset(LAP_AV_IDS)
         keep_route, match_m = self.move_args
         for i in range(n):
             t0 = now()
