@@ -21,6 +21,7 @@ from cosim.sumo.coords import (
     front_bumper_to_centre,
     pose_to_sumo,
     sumo_angle_deg_to_yaw,
+    sumo_poses_to_centres,
     yaw_to_sumo_angle_deg,
 )
 from cosim.sumo.types import ControlledRecord, SumoVehicles
@@ -128,6 +129,13 @@ class VehicleCommands:
         navs = yaw_to_sumo_angle_deg(yawa).tolist()
         self._send_moves(api, ids, zip(xs.tolist(), ys.tolist(), navs, strict=True))
 
+    def move_front_poses(
+        self, ids: Sequence[str], front_poses: Iterable[tuple[float, float, float]]
+    ) -> None:
+        """moveToXY controlled vehicles to poses already in SUMO's terms: front-bumper
+        x, y [m] and SUMO angle [deg] (`cosim.sumo.coords.front_poses_into`), finite."""
+        self._send_moves(self._require_live(), ids, front_poses)
+
     def _move_few(
         self, api: Any, ids: Sequence[str], x: ArrayLike, y: ArrayLike, yaw: ArrayLike
     ) -> None:
@@ -148,7 +156,8 @@ class VehicleCommands:
     ) -> None:
         """moveToXY each vehicle to its (front-bumper x, y [m], SUMO angle [deg]); one SUMO
         dropped is re-added there."""
-        move = api.vehicle.moveToXY
+        raw = getattr(api, "_libsumo", None)  # the compiled function: no wrapper per call
+        move = getattr(raw, "vehicle_moveToXY", None) or api.vehicle.moveToXY
         for vid, (xf, yf, nav) in zip(ids, front_poses, strict=True):
             try:
                 move(vid, "", -1, xf, yf, nav, KEEP_ROUTE_FREE, MATCH_THRESHOLD_M)
@@ -334,13 +343,10 @@ class VehicleCommands:
             lw = np.fromiter(chain.from_iterable(dims), np.float64, 2 * n)
         except KeyError:
             lw = np.array([self._dims_of_type(t) for t in types], dtype=np.float64)
-        lw = lw.reshape(n, 2)
-        length_m = np.ascontiguousarray(lw[:, 0])
-        yaw = sumo_angle_deg_to_yaw(angle)
-        cx, cy = front_bumper_to_centre(xy[:, 0], xy[:, 1], yaw, length_m)
+        cx, cy, yaw, length_m, width_m = sumo_poses_to_centres(xy, angle, lw.reshape(n, 2))
         return SumoVehicles(
-            ids=tuple(ids), x=cx, y=cy, yaw=yaw, speed_mps=speed,  # type: ignore[arg-type]
-            length_m=length_m, width_m=np.ascontiguousarray(lw[:, 1]), type_ids=tuple(types),
+            ids=tuple(ids), x=cx, y=cy, yaw=yaw, speed_mps=speed, length_m=length_m,
+            width_m=width_m, type_ids=tuple(types),
         )  # fmt: skip
 
     def _getters(self, api: Any) -> tuple[Any, Any, Any]:
