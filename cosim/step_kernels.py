@@ -20,17 +20,18 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from cosim.scene.collisions import _collide_kernel
-from cosim.vehicle.dynamics import _step_kernel
-from cosim.scene.polyline import _project_kernel
 from cosim.observation import _fill, fill_own_payload
-from cosim.scoring import episode_flags, score_step
-from cosim.scene.rays import _cast_kernel, fill_rectangle_corners
-from cosim.sumo.coords import front_poses_into
-from cosim.scene.track import _lane_of_kernel
-from cosim.v2v import _exchange_kernel
-from cosim.world.episodes import RACING, WAITING
+from cosim.scene.collisions import _collide_kernel
+from cosim.scene.projection import _project_kernel
+from cosim.scene.rays import _cast_kernel
+from cosim.scene.rectangles import fill_rectangle_corners
 from cosim.scene.shapes import _crash_codes, _groups_into
+from cosim.scene.track import _lane_of_kernel
+from cosim.scoring import episode_flags, score_step
+from cosim.sumo.coords import front_poses_into
+from cosim.v2v import _exchange_kernel
+from cosim.vehicle.kernels import step_kernel as _step_kernel
+from cosim.world.status import RACING, WAITING
 
 HAS_WAITING = -2  # step_front: a vehicle waits to respawn (nothing written; retry first)
 OK = -1

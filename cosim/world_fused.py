@@ -16,10 +16,10 @@ import numpy as np
 from cosim import rewards, step_kernels, step_state
 from cosim.drivers import act_all
 from cosim.observation import POSITION_SCALE_M
+from cosim.scene.track import PROJECT_WINDOW
 from cosim.step_state import FIELDS, StepState
 from cosim.sumo.vehicles import _FEW
-from cosim.scene.track import PROJECT_WINDOW
-from cosim.world.episodes import FINISHED
+from cosim.world.status import FINISHED
 from cosim.world.views import build_views
 
 if TYPE_CHECKING:

@@ -45,8 +45,8 @@ from cosim.vehicle.params import vehicle_params
 from cosim.world.checks import check_driver_options, check_track_fit, obstacle_slots
 from cosim.world.episodes import EpisodeMixin
 from cosim.world.status import FINISHED, RACING, WAITING
-from cosim.world_fused import FusedStep
 from cosim.world.views import build_views
+from cosim.world_fused import FusedStep
 
 LANE_FLAG = {"right": 0, "left": 1}
 
