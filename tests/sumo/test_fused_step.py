@@ -91,6 +91,7 @@ def test_drivers_traffic_and_lossy_v2v(tmp_path) -> None:
     _same(cfg, 2, ("blue",), steps=200)
 
 
+@pytest.mark.slow  # ~900 steps twice: the laps must finish
 def test_scripted_laps_finish() -> None:
     _same(load_scenario(STAGE4), 2, (), steps=900)
 
