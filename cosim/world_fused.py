@@ -54,11 +54,18 @@ class FusedStep:
         self.link_idx = np.zeros(w.v2v.n_links, dtype=np.int64)
         self.st: StepState | None = None  # bound at the first step (needs SUMO's lengths)
         self._bound_buf: tuple | None = None
+        self._bound_track: object = None
 
     def _lengths(self) -> np.ndarray:
         w = self.world
         kinds = [w.kind[int(v)] for v in w.slot_of]
         return 0.5 * np.array([w.sumo.controlled_length_m(k) for k in kinds])
+
+    def _bound(self) -> bool:
+        """True while the struct holds the world's current arrays: bound, and neither the
+        rectangle buffer (it grows) nor the track (a caller may swap it) replaced since."""
+        w = self.world
+        return w.geometry._buf is self._bound_buf and w.track is self._bound_track
 
     def _bind(self) -> StepState:
         """The `StepState` of the world's arrays (again when the rectangle buffer grew)."""
@@ -67,7 +74,7 @@ class FusedStep:
             self.half_length = self._lengths()
         grid, v2v, buf = geo.grid, w.v2v, w._buf
         corners, group, owner, kind = geo._buf
-        self._bound_buf = geo._buf
+        self._bound_buf, self._bound_track = geo._buf, t
         f = {
             "agent_idx": w._agent_idx, "status": w.status, "steer": self.steer,
             "throttle": self.throttle, "racing": self.racing, "timed": self.timed,
@@ -109,7 +116,7 @@ class FusedStep:
         w = self.world
         if not w._started:
             raise RuntimeError("call reset() before step()")
-        st = self.st if w.geometry._buf is self._bound_buf else self._bind()
+        st = self.st if self._bound() else self._bind()
         flat = self._actions(agent_actions)
         do_dynamics = not w.drivers
         code, bad = step_state.front(st, flat, True, do_dynamics)
@@ -171,7 +178,7 @@ class FusedStep:
     def _after_sumo(self) -> StepResult:
         """Projection to scoring (one kernel), finishes and crashes, then observations."""
         w, n = self.world, self.world.N
-        st = self.st if w.geometry._buf is self._bound_buf else self._bind()
+        st = self.st if self._bound() else self._bind()
         crash = np.empty(n, dtype=np.int64)
         terms = np.empty((n, self.n_terms))
         reward = np.empty(n)
