@@ -21,9 +21,9 @@ from typing import Any
 import numpy as np
 
 from agents.drivers.lane_keeping import G_MPS2, speed_profile
-from cosim import dynamics
-from cosim.sumo_sync import HUMAN_TYPE
-from cosim.world import WorldBatch
+from cosim.vehicle import dynamics
+from cosim.sumo.sync import HUMAN_TYPE
+from cosim.world.batch import WorldBatch
 
 REPO = Path(__file__).resolve().parents[1]
 SCENARIOS = REPO / "scenarios"
@@ -370,9 +370,9 @@ def lap_poses() -> list[list[tuple[float, float, float]]]:
     """A lap at 8 m/s on each lane's centre line (blue right, red left) of the urban
     track, as SUMO front-bumper poses (x, y [m], angle [deg]) per control step."""
     from cosim.scenario.loader import load_scenario
-    from cosim.sumo_coords import centre_to_front_bumper, yaw_to_sumo_angle_deg
-    from cosim.track import load_track
-    from cosim.vehicle import vehicle_params
+    from cosim.sumo.coords import centre_to_front_bumper, yaw_to_sumo_angle_deg
+    from cosim.scene.track import load_track
+    from cosim.vehicle.params import vehicle_params
 
     cfg = load_scenario(SCENARIOS / "stage4_bidirectional.toml")
     p, t = vehicle_params(cfg.physics), cfg.track
@@ -391,12 +391,12 @@ def lap_poses() -> list[list[tuple[float, float, float]]]:
 def add_lap_avs(api: Any, route_id: str) -> None:
     """The two AVs of `lap_poses` into a bare libsumo, as the bridge adds controlled cars."""
     from cosim.scenario.loader import load_scenario
-    from cosim.sumo_bridge import (
+    from cosim.sumo.bridge import (
         CONTROLLED_SPEED_FACTOR,
         LANE_CHANGE_MODE_CONTROLLED,
         SPEED_MODE_CONTROLLED,
     )
-    from cosim.vehicle import vehicle_params
+    from cosim.vehicle.params import vehicle_params
 
     p = vehicle_params(load_scenario(SCENARIOS / "stage4_bidirectional.toml").physics)
     api.vehicletype.copy("DEFAULT_VEHTYPE", "av")
@@ -444,7 +444,7 @@ class FloorCase:
         import libsumo
 
         from cosim.scenario.loader import load_scenario
-        from cosim.sumo_bridge import (
+        from cosim.sumo.bridge import (
             KEEP_ROUTE_FREE,
             MATCH_THRESHOLD_M,
             OBSTACLE_STOP_S,
@@ -508,8 +508,8 @@ class TrafficFloorCase:
         import libsumo
 
         from cosim.scenario.loader import load_scenario
-        from cosim.sumo_bridge import KEEP_ROUTE_FREE, MATCH_THRESHOLD_M, OBSTACLE_STOP_S
-        from cosim.vehicle import vehicle_params
+        from cosim.sumo.bridge import KEEP_ROUTE_FREE, MATCH_THRESHOLD_M, OBSTACLE_STOP_S
+        from cosim.vehicle.params import vehicle_params
 
         cfg = load_scenario(SCENARIOS / "stage1_blue_solo.toml")
         self.p, t = vehicle_params(cfg.physics), cfg.track

@@ -5,7 +5,7 @@ Cases (each in its own spawned process: libsumo is one simulation per process):
       floor_boxes  the same plus 2 boxes as stopped SUMO vehicles, as in stage 4;
   (b) stage4    WorldBatch(stage4_bidirectional, agents=blue, red): full world step;
       stage4_prof  the same with perf_counter wrappers: where the time goes;
-  (c) vec{B}    agents.vec_env.BatchedVecEnv(stage1_blue_solo, B worlds), B = 8, 16, 32;
+  (c) vec{B}    agents.training.vec_env.BatchedVecEnv(stage1_blue_solo, B worlds), B = 8, 16, 32;
   (d) highway   gymnasium.make("racetrack-v0"), random actions, no rendering;
   scale_{n}_{k} n agent AVs in one world with k SUMO background cars (n = 2, 8, 32;
                 k = 0, 100): microseconds per agent-step;
@@ -82,7 +82,7 @@ class WorldCase:
 
     def __init__(self, name: str, actions: str) -> None:
         from cosim.scenario.loader import load_scenario
-        from cosim.world import WorldBatch
+        from cosim.world.batch import WorldBatch
 
         self._tmp = None
         if name.startswith("stage4"):
@@ -165,7 +165,7 @@ class VecCase:
     """(c) the SB3 VecEnv over B batched worlds; vec.step() is timed (auto-resets inside)."""
 
     def __init__(self, n_worlds: int, actions: str) -> None:
-        from agents.vec_env import BatchedVecEnv
+        from agents.training.vec_env import BatchedVecEnv
 
         self.vec = BatchedVecEnv(
             common.SCENARIOS / "stage1_blue_solo.toml", n_worlds=n_worlds, trainee="blue"

@@ -20,17 +20,17 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from cosim.collisions import _collide_kernel
-from cosim.dynamics import _step_kernel
-from cosim.geometry import _project_kernel
+from cosim.scene.collisions import _collide_kernel
+from cosim.vehicle.dynamics import _step_kernel
+from cosim.scene.polyline import _project_kernel
 from cosim.observation import _fill, fill_own_payload
 from cosim.scoring import episode_flags, score_step
-from cosim.sensors import _cast_kernel, fill_rectangle_corners
-from cosim.sumo_coords import front_poses_into
-from cosim.track import _lane_of_kernel
+from cosim.scene.rays import _cast_kernel, fill_rectangle_corners
+from cosim.sumo.coords import front_poses_into
+from cosim.scene.track import _lane_of_kernel
 from cosim.v2v import _exchange_kernel
-from cosim.world_episodes import RACING, WAITING
-from cosim.world_geometry import _crash_codes, _groups_into
+from cosim.world.episodes import RACING, WAITING
+from cosim.scene.shapes import _crash_codes, _groups_into
 
 HAS_WAITING = -2  # step_front: a vehicle waits to respawn (nothing written; retry first)
 OK = -1

@@ -1,6 +1,6 @@
 """`WorldBatch.step` on the fused kernels of `cosim.step_kernels` (issue 11).
 
-The same step as `WorldBatch.reference_step` (the module docstring of `cosim.world`
+The same step as `WorldBatch.reference_step` (the module docstring of `cosim.world.batch`
 lists its stages), with the numeric work in three numba calls on buffers allocated once
 here, and Python left for what needs it: SUMO, drivers, finishes, crash handling and the
 rare error paths (which run the reference code so their messages stay the same).
@@ -17,13 +17,13 @@ from cosim import rewards, step_kernels, step_state
 from cosim.drivers import act_all
 from cosim.observation import POSITION_SCALE_M
 from cosim.step_state import FIELDS, StepState
-from cosim.sumo_vehicles import _FEW
-from cosim.track import PROJECT_WINDOW
-from cosim.world_episodes import FINISHED
-from cosim.world_views import build_views
+from cosim.sumo.vehicles import _FEW
+from cosim.scene.track import PROJECT_WINDOW
+from cosim.world.episodes import FINISHED
+from cosim.world.views import build_views
 
 if TYPE_CHECKING:
-    from cosim.world import StepResult, WorldBatch
+    from cosim.world.batch import StepResult, WorldBatch
 
 _NO_ACTIONS = np.zeros(0)
 
@@ -32,7 +32,7 @@ class FusedStep:
     """The fused step of one `WorldBatch` and the scratch buffers it reuses."""
 
     def __init__(self, world: WorldBatch):
-        from cosim.world import StepResult  # loaded: the world being built imports us
+        from cosim.world.batch import StepResult  # loaded: the world being built imports us
 
         w, n = world, world.N
         self.world = w
@@ -112,7 +112,7 @@ class FusedStep:
         return self.st
 
     def step(self, agent_actions: Any) -> StepResult:
-        """One world step (see `cosim.world`); the same results as the reference step."""
+        """One world step (see `cosim.world.batch`); the same results as the reference step."""
         w = self.world
         if not w._started:
             raise RuntimeError("call reset() before step()")

@@ -11,7 +11,7 @@ import pytest
 from conftest import SCENARIOS, STAGE4, write_scenario
 
 from cosim.scenario.loader import load_scenario
-from cosim.world import WorldBatch
+from cosim.world.batch import WorldBatch
 
 TRAFFIC = """
 [[traffic.vtypes]]

@@ -1,4 +1,4 @@
-"""Hand-computed checks of the heading and front-bumper conversions in cosim.sumo_coords."""
+"""Hand-computed checks of the heading and front-bumper conversions in cosim.sumo.coords."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from cosim.sumo_coords import (
+from cosim.sumo.coords import (
     centre_to_front_bumper,
     front_bumper_to_centre,
     sumo_angle_deg_to_yaw,
@@ -120,7 +120,7 @@ def test_bad_length_rejected() -> None:
 
 def test_scalar_fast_path_agrees_with_the_checked_conversions() -> None:
     """pose_to_sumo (the bridge's per-step path) = centre_to_front_bumper + yaw_to_sumo."""
-    from cosim.sumo_coords import pose_to_sumo
+    from cosim.sumo.coords import pose_to_sumo
 
     rng = np.random.default_rng(3)
     for x, y, yaw, length in zip(
@@ -138,7 +138,7 @@ def test_scalar_fast_path_agrees_with_the_checked_conversions() -> None:
 def test_bulk_conversions_match_the_scalar_and_numpy_paths_bit_for_bit() -> None:
     """The numba passes of the per-step hot path give exactly what the reference
     functions give (the world's results must not move by one bit)."""
-    from cosim.sumo_coords import (
+    from cosim.sumo.coords import (
         front_bumper_to_centre,
         front_poses_into,
         pose_to_sumo,
