@@ -108,7 +108,7 @@ class WorldCase:
     def _instrument(self, prof: common.Profiler) -> None:
         """Wrap the world's stages (module functions too: this process is ours): SUMO's
         calls, the fused step's three kernels, and the Python around them."""
-        import cosim.step_state as kernels
+        import cosim.world.step_state as kernels
 
         w, sumo, geo = self.world, self.world.sumo, self.world.geometry
         w._push_to_sumo = prof.wrap("sumo.move", w._push_to_sumo)

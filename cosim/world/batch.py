@@ -44,9 +44,9 @@ from cosim.vehicle.actions import clip_finite
 from cosim.vehicle.params import vehicle_params
 from cosim.world.checks import check_driver_options, check_track_fit, obstacle_slots
 from cosim.world.episodes import EpisodeMixin
+from cosim.world.fused import FusedStep
 from cosim.world.status import FINISHED, RACING, WAITING
 from cosim.world.views import build_views
-from cosim.world_fused import FusedStep
 
 LANE_FLAG = {"right": 0, "left": 1}
 
@@ -203,7 +203,7 @@ class WorldBatch(EpisodeMixin):
         watched[self.agent_slots if len(self.agent_slots) else slice(None)] = True
         self._unwatched = np.tile(~watched, self.B)
         self._started = False
-        # the step on fused numba kernels (cosim.world_fused); False: reference_step, the
+        # the step on fused numba kernels (cosim.world.fused); False: reference_step, the
         # same results through the separate stages (kept for tests and profiling)
         self.fused = True
         self._fused = FusedStep(self)

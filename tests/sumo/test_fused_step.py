@@ -1,4 +1,4 @@
-"""The fused world step (`cosim.world_fused`) gives bit for bit what the reference step
+"""The fused world step (`cosim.world.fused`) gives bit for bit what the reference step
 (`WorldBatch.reference_step`, the separate stages) gives: every array a step returns or
 changes, over a few hundred steps with crashes, respawns, finishes, resets, several
 worlds, drivers, V2V latency and loss, SUMO traffic, and more moved cars than the

@@ -1,7 +1,7 @@
 """One numba struct holding every array and constant the fused step kernels read (issue 11).
 
 numba's dispatcher types and unboxes each argument on every call (about 0.1-0.2 us per
-array): the kernels of `cosim.step_kernels` take about 50 arguments each. A `StepState`
+array): the kernels of `cosim.world.step_kernels` take about 50 arguments each. A `StepState`
 is one argument: the world's persistent arrays and constants, bound once (again only
 when the rectangle buffer grows); the wrappers here pass its fields on to the kernels
 inside numba, where a call costs nothing. Only what changes every step (the actions,
@@ -14,7 +14,7 @@ import numba
 from numba.core import types
 from numba.experimental import structref
 
-from cosim.step_kernels import step_dynamics, step_front, step_observe, step_post
+from cosim.world.step_kernels import step_dynamics, step_front, step_observe, step_post
 
 
 @structref.register

@@ -1,4 +1,4 @@
-"""`WorldBatch.step` on the fused kernels of `cosim.step_kernels` (issue 11).
+"""`WorldBatch.step` on the fused kernels of `cosim.world.step_kernels` (issue 11).
 
 The same step as `WorldBatch.reference_step` (the module docstring of `cosim.world.batch`
 lists its stages), with the numeric work in three numba calls on buffers allocated once
@@ -13,13 +13,14 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from cosim import rewards, step_kernels, step_state
+from cosim import rewards
 from cosim.drivers import act_all
 from cosim.observation import POSITION_SCALE_M
 from cosim.scene.track import PROJECT_WINDOW
-from cosim.step_state import FIELDS, StepState
 from cosim.sumo.vehicles import _FEW
+from cosim.world import step_kernels, step_state
 from cosim.world.status import FINISHED
+from cosim.world.step_state import FIELDS, StepState
 from cosim.world.views import build_views
 
 if TYPE_CHECKING:

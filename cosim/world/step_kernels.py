@@ -12,7 +12,7 @@ same kernels inside numba, in the same order, on the world's preallocated arrays
 
 Every number they write is the one the separate kernels wrote (the same operations in
 the same order; `tests/unit/test_step_kernels.py` and `tests/sumo/test_fused_step.py`
-compare both paths bit for bit). `cosim.world_fused` drives them.
+compare both paths bit for bit). `cosim.world.fused` drives them.
 """
 
 from __future__ import annotations
