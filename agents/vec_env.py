@@ -2,9 +2,11 @@
 
 libsumo allows one simulation per process, and measured here PPO runs faster with many
 in-process envs than with SubprocVecEnv on 2 cores; `BatchedVecEnv` hosts B worlds of
-one scenario in one SUMO simulation (each on its own copy of the network). Episode
-statistics are reported in ``info["episode"]`` like SB3's Monitor (do not wrap it in
-VecMonitor as well).
+one scenario in one SUMO simulation (each on its own copy of the network). With several
+trainees (one shared policy) the env has B x T entries, world-major; `active` says which
+of the observations just returned belong to a trainee still racing (see
+`cosim.envs.batched`). Episode statistics are reported in ``info["episode"]`` like
+SB3's Monitor (do not wrap it in VecMonitor as well).
 """
 
 from __future__ import annotations
@@ -21,13 +23,20 @@ from cosim.scenario.schema import ScenarioConfig
 
 
 class BatchedVecEnv(VecEnv):
-    """`n_worlds` independent episodes of `trainee` in one process and one SUMO."""
+    """`n_worlds` worlds x the trainees in one process and one SUMO; one entry per trainee
+    of each world."""
 
     def __init__(
-        self, scenario: str | Path | ScenarioConfig, n_worlds: int, trainee: str, seed: int = 0
+        self,
+        scenario: str | Path | ScenarioConfig,
+        n_worlds: int,
+        trainee: str | Sequence[str],
+        seed: int = 0,
     ):
         self.core = BatchedCore(scenario, n_worlds, trainee)
-        super().__init__(n_worlds, self.core.observation_space, self.core.action_space)
+        super().__init__(
+            self.core.n_entries, self.core.observation_space, self.core.action_space
+        )
         self._seed = int(seed)
         self._actions: np.ndarray | None = None
         self._started = False
@@ -39,8 +48,14 @@ class BatchedVecEnv(VecEnv):
         self._started = True
         return obs
 
+    @property
+    def active(self) -> np.ndarray:
+        """(num_envs,) bool: which entries of the last observations are real (a trainee
+        racing), not padding of a trainee already out while its world goes on."""
+        return self.core.active
+
     def step_async(self, actions: np.ndarray) -> None:
-        """Store the actions (B, 2) for `step_wait`."""
+        """Store the actions (B x T, 2) for `step_wait`."""
         self._actions = np.asarray(actions, dtype=np.float64)
 
     def step_wait(self):

@@ -115,12 +115,14 @@ def train_command(args: argparse.Namespace) -> int:
     for i, st in enumerate(cfg.stages):
         for key in ("scenario", "eval_scenario"):
             sc = load_scenario(getattr(st, key))
-            if st.trainee not in sc.vehicle_names:
-                raise ConfigError(
-                    str(args.curriculum),
-                    f"[stages[{i}]].trainee",
-                    f"{st.trainee!r} is not a vehicle of {getattr(st, key).name}",
-                )
+            for name in st.learners:
+                if name not in sc.vehicle_names:
+                    field = "trainee" if name == st.trainee else "trainees"
+                    raise ConfigError(
+                        str(args.curriculum),
+                        f"[stages[{i}]].{field}",
+                        f"{name!r} is not a vehicle of {getattr(st, key).name}",
+                    )
             if key == "eval_scenario":
                 check_selection(sc, str(args.curriculum), f"[stages[{i}]].eval_scenario")
     out = Path(args.out) if args.out else Path("runs") / "train" / cfg.name

@@ -23,7 +23,10 @@ from stable_baselines3.common.callbacks import BaseCallback
 
 from cosim.rewards import TERMS
 
-EPISODE_COLUMNS = ["stage", "timesteps", "reward", "length", "status", "crashes", *TERMS]
+# the vehicle last: with several trainees (one shared policy) each episode says whose it was
+EPISODE_COLUMNS = [
+    "stage", "timesteps", "reward", "length", "status", "crashes", *TERMS, "vehicle",
+]  # fmt: skip
 
 
 def log_evaluation(model: Any, result: dict[str, Any]) -> None:
@@ -58,6 +61,7 @@ def episode_row(stage: str, timesteps: int, info: dict[str, Any]) -> list[object
         info.get("status", ""),
         info.get("crashes", 0),
         *(f"{terms.get(t, 0.0):.4f}" for t in TERMS),
+        info.get("vehicle", ""),
     ]
 
 

@@ -53,6 +53,12 @@ class PPOConfig:
     torch_threads: int = spec(
         1, doc="torch CPU threads (2-core machine: 1 leaves a core for SUMO)", ge=1
     )
+    update_threads: int = spec(
+        0,
+        doc="torch CPU threads of each PPO update, while SUMO waits (0: torch_threads)",
+        ge=0,
+        le=64,
+    )
 
 
 @dataclass(frozen=True)
@@ -88,7 +94,13 @@ class StageConfig:
     name: str = spec(doc="stage id (output folder, model name)", pattern=r"[a-z][a-z0-9_]{0,31}")
     scenario: Path = spec(doc="training scenario (random layouts, end_on_crash)")
     eval_scenario: Path = spec(doc="evaluation scenario (held-out layouts)")
-    trainee: str = spec(doc="vehicle that learns")
+    trainee: str = spec(doc="vehicle that learns (and whose evaluation promotes the stage)")
+    trainees: tuple[str, ...] = spec(
+        (),
+        doc="vehicles that learn with one shared policy (parameter sharing): every one's "
+        "samples train the network; must include `trainee`; empty: `trainee` alone",
+        max_len=8,
+    )
     partners: dict = spec(
         doc="vehicle -> earlier stage whose model drives it (frozen)", default_factory=dict
     )
@@ -99,6 +111,11 @@ class StageConfig:
     promote_crash_free: float = spec(
         0.95, doc="promotion: share of evaluation laps the trainee ends crash-free", ge=0, le=1
     )
+
+    @property
+    def learners(self) -> tuple[str, ...]:
+        """The vehicles driven by the policy being trained (`trainees`, else `trainee`)."""
+        return self.trainees or (self.trainee,)
 
 
 @dataclass(frozen=True)
@@ -131,6 +148,28 @@ class CurriculumConfig:
         raise KeyError(name)
 
 
+def _check_trainees(cfg: CurriculumConfig, s: StageConfig, where: str, shown: str) -> None:
+    """The shared-policy trainees of a stage: distinct, the evaluated trainee among them,
+    none a frozen partner, several only without imitation (DAgger's expert shadows one)."""
+    t = s.trainees
+    if not t:
+        return
+    if len(set(t)) != len(t):
+        raise ConfigError(shown, f"{where}.trainees", "names a vehicle twice")
+    if s.trainee not in t:
+        raise ConfigError(shown, f"{where}.trainees", f"must include the trainee {s.trainee!r}")
+    frozen = sorted(set(t) & set(s.partners))
+    if frozen:
+        raise ConfigError(shown, f"{where}.trainees", f"{frozen} are frozen partners too")
+    if len(t) > 1 and cfg.uses_imitation:
+        raise ConfigError(
+            shown,
+            f"{where}.trainees",
+            "several trainees need mode = 'pure_ppo' or [imitation] enabled = false "
+            "(the DAgger warm-up imitates one trainee)",
+        )
+
+
 def load_curriculum(path: str | Path) -> CurriculumConfig:
     """Read and validate a curriculum file (a path or a bundled name, e.g. ``curriculum``);
     ConfigError on any problem."""
@@ -160,6 +199,7 @@ def load_curriculum(path: str | Path) -> CurriculumConfig:
                     f"{source!r} is not an earlier stage "
                     f"(earlier: {', '.join(names[:i]) or 'none'})",
                 )
+        _check_trainees(cfg, s, f"[stages[{i}]]", shown)
         if s.min_ppo_steps > s.ppo_steps:
             raise ConfigError(shown, f"[stages[{i}]].min_ppo_steps", "exceeds ppo_steps")
     if cfg.ppo.batch_size > cfg.ppo.n_steps * cfg.n_worlds:

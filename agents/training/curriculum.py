@@ -184,13 +184,14 @@ class CurriculumRunner:
         seed = self.cfg.seed + 1000 * index
         partners = self._partner_policies(stage)
         train_cfg = with_policies(load_scenario(stage.scenario), partners)
-        env = BatchedVecEnv(train_cfg, self.cfg.n_worlds, stage.trainee, seed=seed)
+        env = BatchedVecEnv(train_cfg, self.cfg.n_worlds, stage.learners, seed=seed)
         state = self._load_state(sdir)
         outcome = StageOutcome(None, True)
         try:
             model = self._warm_start(stage, env, sdir, seed, init, state)
             if model is not None:
                 model.anchor_coef = self.cfg.ppo.anchor_coef
+                model.update_threads = self.cfg.ppo.update_threads
                 imitation_zip = sdir / "imitation.zip"
                 if imitation_zip.exists() and model.num_timesteps > 0:  # resumed mid-PPO
                     model.set_anchor(WarmupPPO.load(imitation_zip, device="cpu"))
@@ -199,7 +200,7 @@ class CurriculumRunner:
                 if self.make_ppo_env is not None:  # imitation needs the in-process worlds only
                     env.close()
                     env = self.make_ppo_env(
-                        stage.scenario, partners, self.cfg.n_worlds, stage.trainee, seed
+                        stage.scenario, partners, self.cfg.n_worlds, stage.learners, seed
                     )
                     model.set_env(env)
                 outcome = self._ppo(stage, model, sdir, partners, evaluator, state)
@@ -240,7 +241,7 @@ class CurriculumRunner:
             if not self.resume:  # a fresh stage: forget any earlier imitation in this folder
                 for f in (dagger_file, sdir / IMITATION_CSV, sdir / IMITATION_EPISODES_CSV):
                     f.unlink(missing_ok=True)
-            self.log(f"{stage.name}: imitation warm-up ({stage.trainee})")
+            self.log(f"{stage.name}: imitation warm-up ({stage.trainee})")  # one trainee
             rep = run_dagger(
                 model,
                 env,
@@ -283,7 +284,7 @@ class CurriculumRunner:
             state["pending_eval_steps"] = steps  # redone on resume if a stop cuts it short
             res = evaluator.evaluate(
                 stage.eval_scenario,
-                {stage.trainee: cand, **partners},
+                {**dict.fromkeys(stage.learners, cand), **partners},  # one shared policy
                 stage.trainee,
                 stage.eval_laps,
                 EVAL_SEED_OFFSET + self.cfg.seed,
@@ -358,7 +359,8 @@ class CurriculumRunner:
             should_stop=self.should_stop,
             progress=bar.update,
         )
-        self.log(f"{stage.name}: PPO, up to {stage.ppo_steps} steps")
+        shared = f" ({' + '.join(stage.learners)}, one shared policy)" if stage.trainees else ""
+        self.log(f"{stage.name}: PPO, up to {stage.ppo_steps} steps{shared}")
         if remaining > 0:
             model.learn(remaining, callback=cb, reset_num_timesteps=False, tb_log_name=stage.name)
         bar.close()
@@ -408,6 +410,7 @@ class CurriculumRunner:
             "scenario": _shown(stage.scenario),
             "eval_scenario": _shown(stage.eval_scenario),
             "trainee": stage.trainee,
+            "trainees": list(stage.learners),  # every one's samples trained the policy
             "partners": {k: relative_path(v, sdir) for k, v in partners.items()},
             "seed": self.cfg.seed,
             "steps": {

@@ -2,8 +2,11 @@
 
 `WarmupPPO` trains only the value function during its first updates, so a critic that
 starts from scratch can catch up with an actor that comes from imitation before the
-actor's gradient depends on it. Weights move between stages and to disk as
-`agents.policy_io.PolicyWeights`.
+actor's gradient depends on it. It collects with `agents.training.rollout` (one fused
+forward for all B x T entries, no per-step distribution objects, padding of trainees
+already out left out of the update) and may give the update more torch threads than
+the collection (`update_threads`: the SUMO core is idle while PPO updates). Weights
+move between stages and to disk as `agents.policy_io.PolicyWeights`.
 """
 
 from __future__ import annotations
@@ -18,6 +21,7 @@ from stable_baselines3.common.vec_env import VecEnv
 
 from agents.policy_io import PolicyWeights
 from agents.training.config import PPOConfig
+from agents.training.rollout import MaskedRolloutBuffer, collect_rollouts, supports_fast_collection
 
 ACTIVATION_FNS = {"silu": torch.nn.SiLU, "tanh": torch.nn.Tanh, "relu": torch.nn.ReLU}
 
@@ -31,7 +35,24 @@ class WarmupPPO(PPO):
 
     critic_warmup_updates = 0
     anchor_coef = 0.0
+    update_threads = 0  # torch threads of the update (0: as many as the collection)
+    fast_collection = True  # False: SB3's own collect_rollouts (the benchmark's baseline)
     _anchor: torch.nn.Module | None = None
+
+    def _setup_model(self) -> None:
+        """SB3's setup with a rollout buffer that can leave out padding samples."""
+        self.rollout_buffer_class = MaskedRolloutBuffer
+        super()._setup_model()
+
+    def _excluded_save_params(self) -> list[str]:
+        """The buffer class stays out of the zip (a plain `PPO.load` reads it as before)."""
+        return [*super()._excluded_save_params(), "rollout_buffer_class"]
+
+    def collect_rollouts(self, env, callback, rollout_buffer, n_rollout_steps) -> bool:
+        """The fast collection (`agents.training.rollout`) where it applies, else SB3's."""
+        if self.fast_collection and supports_fast_collection(self):
+            return collect_rollouts(self, env, callback, rollout_buffer, n_rollout_steps)
+        return super().collect_rollouts(env, callback, rollout_buffer, n_rollout_steps)
 
     def set_anchor(self, source: PPO | None = None) -> None:
         """Freeze a copy of `source`'s actor (default: this model's) as the anchor."""
@@ -74,13 +95,17 @@ class WarmupPPO(PPO):
         ]
         for p in actor:
             p.requires_grad_(not frozen)
+        threads = torch.get_num_threads()
+        if self.update_threads:
+            torch.set_num_threads(self.update_threads)
         try:
             super().train()
+            if not frozen:
+                self._pull_to_anchor()
         finally:
+            torch.set_num_threads(threads)
             for p in actor:
                 p.requires_grad_(True)
-        if not frozen:
-            self._pull_to_anchor()
 
 
 def linear_schedule(start: float):
@@ -121,6 +146,7 @@ def make_model(env: VecEnv, cfg: PPOConfig, seed: int, tensorboard_dir: Path | N
     )
     model.critic_warmup_updates = cfg.critic_warmup_updates
     model.anchor_coef = cfg.anchor_coef
+    model.update_threads = cfg.update_threads
     return model
 
 

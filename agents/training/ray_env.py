@@ -24,6 +24,7 @@ import numpy as np
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices
 
 from agents.evaluation.ray_backend import import_ray
+from cosim.envs.batched import trainee_names
 from cosim.errors import CoopDriveError
 
 CLOSE_TIMEOUT_S = 10.0  # an actor that does not close SUMO within this is killed anyway
@@ -53,7 +54,12 @@ class WorldsWorker:
     """Ray actor body: one `BatchedVecEnv` (one SUMO) in the actor's process."""
 
     def __init__(
-        self, scenario: str, partners: dict[str, str], n_worlds: int, trainee: str, seed: int
+        self,
+        scenario: str,
+        partners: dict[str, str],
+        n_worlds: int,
+        trainee: str | Sequence[str],
+        seed: int,
     ):
         signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the driver's to handle
         from agents.training.evaluation import with_policies
@@ -71,7 +77,8 @@ class WorldsWorker:
         return self.env.reset()
 
     def step(self, actions: np.ndarray) -> tuple:
-        return self.env.step(actions)
+        """The env's step and which entries are real (`BatchedVecEnv.active`)."""
+        return (*self.env.step(actions), self.env.active.copy())
 
     def seed(self, seed: int) -> None:
         self.env.seed(seed)
@@ -96,7 +103,7 @@ class RayVecEnv(VecEnv):
         self,
         scenario: str | Path,
         n_worlds: int,
-        trainee: str,
+        trainee: str | Sequence[str],
         *,
         workers: int,
         seed: int = 0,
@@ -130,12 +137,15 @@ class RayVecEnv(VecEnv):
             self.close()
             raise
         self.pids = [d[0] for d in described]
-        self.bounds = np.cumsum([0, *self.sizes])
-        super().__init__(n_worlds, described[0][1], described[0][2])
+        n_trainees = len(trainee_names(trainee))  # each world gives one entry per trainee
+        self.bounds = np.cumsum([0, *self.sizes]) * n_trainees
+        self.active = np.ones(n_worlds * n_trainees, dtype=bool)
+        super().__init__(n_worlds * n_trainees, described[0][1], described[0][2])
 
     # -- the VecEnv API ----------------------------------------------------------------------
     def reset(self) -> np.ndarray:
         """Reset every actor's worlds."""
+        self.active[:] = True
         return np.concatenate(self._gather([a.reset.remote() for a in self.actors]))
 
     def step_async(self, actions: np.ndarray) -> None:
@@ -156,6 +166,7 @@ class RayVecEnv(VecEnv):
         rew = np.concatenate([p[1] for p in parts])
         done = np.concatenate([p[2] for p in parts])
         infos = [info for p in parts for info in p[3]]
+        self.active = np.concatenate([p[4] for p in parts])
         return obs, rew, done, infos
 
     def seed(self, seed: int | None = None) -> Sequence[int | None]:
@@ -164,7 +175,8 @@ class RayVecEnv(VecEnv):
             return [None] * self.num_envs
         seeds = [worker_seed(seed, i) for i in range(len(self.actors))]
         self._gather([a.seed.remote(s) for a, s in zip(self.actors, seeds, strict=True)])
-        return [s for s, b in zip(seeds, self.sizes, strict=True) for _ in range(b)]
+        per_world = self.num_envs // sum(self.sizes)
+        return [s for s, b in zip(seeds, self.sizes, strict=True) for _ in range(b * per_world)]
 
     def close(self) -> None:
         """Close every actor's SUMO, kill the actors, and stop Ray if this env started it;

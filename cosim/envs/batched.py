@@ -1,9 +1,16 @@
-"""Batched core for a vectorised env: B worlds, one trainee each, one SUMO simulation.
+"""Batched core for a vectorised env: B worlds x T trainees, one SUMO simulation.
 
 libsumo allows one simulation per process; B worlds share it, each on its own copy of
-the network, so a single process steps B episodes at once without subprocesses. The
-semantics follow stable-baselines3's `VecEnv`: a world whose episode ends is reset at
-once and its last observation is returned in ``info["terminal_observation"]``.
+the network, so a single process steps B episodes at once without subprocesses. Every
+world has the same T trainees (the vehicles that learn, one shared policy); the core
+exposes B * T entries, world-major (entry ``w * T + t`` is trainee `t` of world `w`).
+The semantics follow stable-baselines3's `VecEnv`: an entry whose episode ends returns
+done with its last observation in ``info["terminal_observation"]``. A world is reset
+when all its trainees are done or its time runs out. With T > 1 a trainee that finished
+or left while the others still race is *inactive* until its world resets: its entry
+returns zeros, reward 0, done False and ``active[e]`` False (a learner drops those
+samples), and done True at the reset (``info["inactive"]``, no episode statistics).
+With T = 1 every entry is always active and the core is the single-trainee env.
 The SB3 adapter (which imports stable-baselines3) lives in `agents.vec_env`.
 A scenario that draws its course uses one course for all B worlds (``course_index``
 picks it for ``draw = "world"``; ``draw = "episode"`` redraws it at each full reset).
@@ -11,6 +18,7 @@ picks it for ``draw = "world"``; ``draw = "episode"`` redraws it at each full re
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -27,8 +35,16 @@ from cosim.scenario.schema import ScenarioConfig
 from cosim.world import WorldBatch
 
 
+def trainee_names(trainees: str | Sequence[str]) -> tuple[str, ...]:
+    """One name or several as a tuple, refusing an empty or repeated list."""
+    names = (trainees,) if isinstance(trainees, str) else tuple(trainees)
+    if not names or len(set(names)) != len(names):
+        raise ValueError(f"trainees must be distinct vehicle names, got {list(names)}")
+    return names
+
+
 class BatchedCore:
-    """B independent episodes of one trainee; arrays in, arrays out."""
+    """B independent episodes of T trainees each; arrays in, arrays out."""
 
     render_mode = None  # no rendering from a batch
 
@@ -36,7 +52,7 @@ class BatchedCore:
         self,
         scenario: str | Path | ScenarioConfig,
         n_worlds: int,
-        trainee: str,
+        trainees: str | Sequence[str],
         *,
         course_index: int = 0,
     ):
@@ -44,20 +60,30 @@ class BatchedCore:
         self._course_cfg = cfg if is_distribution(cfg) else None  # draws its course
         if self._course_cfg is not None and cfg.track.generator.draw == "world":
             cfg = with_course(cfg, world_course_seed(cfg, course_index))
-        if trainee not in cfg.vehicle_names:
-            raise ValueError(f"trainee {trainee!r} is not a vehicle of the scenario {cfg.name}")
+        self.trainees = trainee_names(trainees)
+        for name in self.trainees:
+            if name not in cfg.vehicle_names:
+                raise ValueError(f"trainee {name!r} is not a vehicle of the scenario {cfg.name}")
         self.cfg = cfg
-        self.trainee = trainee
-        self.world = WorldBatch(cfg, n_worlds, agents=(trainee,))
-        self.slot = cfg.vehicle_names.index(trainee)
+        self.trainee = self.trainees[0]
+        self.world = WorldBatch(cfg, n_worlds, agents=self.trainees)
+        self.slots = np.array([cfg.vehicle_names.index(t) for t in self.trainees], np.int64)
+        self.slot = int(self.slots[0])
         self.n_worlds = n_worlds
+        self.n_trainees = len(self.trainees)
+        self.n_entries = n_worlds * self.n_trainees
         self.observation_space = observation_space(self.world.layout.dim)
         self.action_space = action_space()
-        self._ep_return = np.zeros(n_worlds)
-        self._ep_len = np.zeros(n_worlds, dtype=np.int64)
+        self.active = np.ones(self.n_entries, dtype=bool)  # of the observations returned last
+        self._ep_return = np.zeros(self.n_entries)
+        self._ep_len = np.zeros(self.n_entries, dtype=np.int64)
+
+    def _entries(self, per_vehicle: np.ndarray) -> np.ndarray:
+        """(B, V, ...) -> (B * T, ...) in entry order."""
+        return per_vehicle[:, self.slots].reshape(self.n_entries, *per_vehicle.shape[2:])
 
     def reset(self, seed: int | None = None) -> np.ndarray:
-        """Reset every world (SUMO restarted); observations (B, obs_dim) float32.
+        """Reset every world (SUMO restarted); observations (B * T, obs_dim) float32.
 
         With ``draw = "episode"`` all B worlds move to a course drawn from `seed` (the
         worlds share one SUMO network, so a course changes only here, not per world).
@@ -69,41 +95,54 @@ class BatchedCore:
             if cfg.track.net != self.cfg.track.net:
                 self.world.close()
                 self.cfg = cfg
-                self.world = WorldBatch(cfg, self.n_worlds, agents=(self.trainee,))
+                self.world = WorldBatch(cfg, self.n_worlds, agents=self.trainees)
         obs = self.world.reset(seed)
         self._ep_return[:] = 0.0
         self._ep_len[:] = 0
-        return obs[:, self.slot].copy()
+        self.active[:] = True
+        return self._entries(obs).copy()
 
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[dict]]:
-        """One step of every world: (obs (B, d), reward (B,), done (B,), infos)."""
-        shape = (self.n_worlds, 2)
-        acts = action_array(actions, shape, f"actions of {self.n_worlds} worlds").reshape(
-            self.n_worlds, 1, 2
-        )
-        res = self.world.step(acts)
-        rew = res.reward[:, self.slot].astype(np.float32)
-        term = res.done[:, self.slot]
-        over = res.over | term
+        """One step of every world: (obs (E, d), reward (E,), done (E,), infos), E = B * T."""
+        B, T = self.n_worlds, self.n_trainees
+        what = f"actions of {B} worlds" + (f" x {T} trainees" if T > 1 else "")
+        acts = action_array(actions, (self.n_entries, 2), what)
+        res = self.world.step(acts.reshape(B, T, 2))
+        was_active = self.active
+        rew = self._entries(res.reward).astype(np.float32)
+        rew[~was_active] = 0.0  # padding of trainees already out
+        term = self._entries(res.done)
+        world_over = res.over | res.done[:, self.slots].all(axis=1)
+        over = np.repeat(world_over, T)
+        done = (over | term) & was_active
         self._ep_return += rew
         self._ep_len += 1
-        obs = res.observation[:, self.slot].copy()
-        infos: list[dict] = [{} for _ in range(self.n_worlds)]
-        ended = np.flatnonzero(over)
-        for w in ended:
-            info = vehicle_info(self.world, int(w), self.slot, res)
-            info["terminal_observation"] = obs[w].copy()
-            info["TimeLimit.truncated"] = bool(res.truncated[w]) and not bool(term[w])
-            info["episode"] = {"r": float(self._ep_return[w]), "l": int(self._ep_len[w])}
-            infos[w] = info
+        obs = self._entries(res.observation).copy()
+        infos: list[dict] = [{} for _ in range(self.n_entries)]
+        for e in np.flatnonzero(done):
+            w, t = divmod(int(e), T)
+            info = vehicle_info(self.world, w, int(self.slots[t]), res)
+            info["terminal_observation"] = obs[e].copy()
+            info["TimeLimit.truncated"] = bool(res.truncated[w]) and not bool(term[e])
+            info["episode"] = {"r": float(self._ep_return[e]), "l": int(self._ep_len[e])}
+            infos[e] = info
+        self.active = was_active & ~done
+        if T > 1:  # trainees out before their world ends: padding until the reset
+            idle = ~self.active
+            obs[idle] = 0.0
+            for e in np.flatnonzero(over & ~was_active):
+                infos[e] = {"terminal_observation": obs[e].copy(), "inactive": True}
+            done |= over
+        ended = np.flatnonzero(world_over)
         if len(ended):
-            self._ep_return[ended] = 0.0
-            self._ep_len[ended] = 0
+            reset = np.flatnonzero(over)
+            self._ep_return[reset] = 0.0
+            self._ep_len[reset] = 0
             self.world.reset_worlds(ended)
-            obs[ended] = self.world.observation.reshape(self.n_worlds, self.world.V, -1)[
-                ended, self.slot
-            ]
-        return obs, rew, over.copy(), infos
+            fresh = self.world.observation.reshape(B, self.world.V, -1)[ended][:, self.slots]
+            obs[reset] = fresh.reshape(len(reset), -1)
+            self.active[reset] = True
+        return obs, rew, done, infos
 
     def close(self) -> None:
         """Close SUMO; safe to call twice."""

@@ -1,0 +1,149 @@
+"""PPO's rollout collection without SB3's per-step Python, and a buffer that drops padding.
+
+`collect_rollouts` does what stable-baselines3's `OnPolicyAlgorithm.collect_rollouts`
+does (same buffer contents, the same callback calls with the same local names, time-limit
+bootstrapping), but per step it runs one fused actor and critic forward for every entry of
+the VecEnv (B worlds x T trainees), samples the Gaussian and its log-probability in
+closed form instead of building a distribution object, bootstraps all truncated entries
+in one critic call, and writes the arrays straight into the buffer. `MaskedRolloutBuffer`
+leaves out of the update the samples a multi-trainee env marks as padding
+(`BatchedVecEnv.active` False: a trainee already out while its world goes on).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Generator
+from typing import Any
+
+import numpy as np
+import torch
+from stable_baselines3.common.buffers import RolloutBuffer
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.torch_layers import FlattenExtractor
+from stable_baselines3.common.type_aliases import RolloutBufferSamples
+from stable_baselines3.common.vec_env import VecEnv
+
+
+class MaskedRolloutBuffer(RolloutBuffer):
+    """A `RolloutBuffer` whose minibatches hold only the samples marked active."""
+
+    def reset(self) -> None:
+        """Empty the buffer; every sample counts until marked otherwise."""
+        super().reset()
+        self.active = np.ones((self.buffer_size, self.n_envs), dtype=bool)
+
+    def n_active(self) -> int:
+        """Samples that enter the update."""
+        return int(self.active.sum())
+
+    def get(self, batch_size: int | None = None) -> Generator[RolloutBufferSamples, None, None]:
+        """Shuffled minibatches of the active samples (SB3's own draw when all are)."""
+        if self.active.all():
+            yield from super().get(batch_size)
+            return
+        keep = np.flatnonzero(self.active.swapaxes(0, 1).reshape(-1))  # swap_and_flatten order
+        if not self.generator_ready:
+            for name in ("observations", "actions", "values", "log_probs", "advantages", "returns"):
+                self.__dict__[name] = self.swap_and_flatten(self.__dict__[name])
+            self.generator_ready = True
+        indices = keep[np.random.permutation(len(keep))]
+        size = batch_size or len(indices)
+        for start in range(0, len(indices), size):
+            yield self._get_samples(indices[start : start + size])
+
+
+def fused_forward(policy: Any, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """Mean action and value of every row (MlpPolicy with flat observations)."""
+    ext = policy.mlp_extractor
+    mean = policy.action_net(ext.policy_net(obs))
+    value = policy.value_net(ext.value_net(obs))
+    return mean, value.reshape(-1)
+
+
+def supports_fast_collection(model: Any) -> bool:
+    """The fast path covers a Gaussian MlpPolicy on flat observations without gSDE."""
+    pol = model.policy
+    return (
+        not model.use_sde
+        and not pol.squash_output
+        and isinstance(pol.features_extractor, FlattenExtractor)
+        and len(model.observation_space.shape) == 1
+        and hasattr(pol, "log_std")
+    )
+
+
+def collect_rollouts(
+    model: Any,
+    env: VecEnv,
+    callback: BaseCallback,
+    rollout_buffer: RolloutBuffer,
+    n_rollout_steps: int,
+) -> bool:
+    """Fill `rollout_buffer` with `n_rollout_steps` steps of every entry of `env` (see the
+    module docstring); False if the callback stopped the rollout."""
+    assert model._last_obs is not None, "No previous observation was provided"
+    pol = model.policy
+    pol.set_training_mode(False)
+    rollout_buffer.reset()
+    callback.on_rollout_start()
+    n_envs = env.num_envs
+    low, high = model.action_space.low, model.action_space.high
+    masked = isinstance(rollout_buffer, MaskedRolloutBuffer)
+    active = np.array(getattr(env, "active", np.ones(n_envs, dtype=bool)), dtype=bool)
+    with torch.no_grad():
+        log_std = pol.log_std.detach()
+        std = torch.exp(log_std)
+        logp_const = float(-log_std.sum() - 0.5 * log_std.numel() * math.log(2.0 * math.pi))
+    buf = rollout_buffer
+    n_steps = 0
+    new_obs, dones = model._last_obs, model._last_episode_starts
+    while n_steps < n_rollout_steps:
+        with torch.no_grad():
+            obs_tensor = torch.as_tensor(model._last_obs, dtype=torch.float32)
+            mean, values = fused_forward(pol, obs_tensor)
+            noise = torch.randn_like(mean)
+            actions_t = mean + noise * std
+            log_probs = logp_const - 0.5 * (noise * noise).sum(dim=1)
+        actions = actions_t.numpy()
+        clipped_actions = np.clip(actions, low, high)
+        new_obs, rewards, dones, infos = env.step(clipped_actions)
+        model.num_timesteps += n_envs
+        callback.update_locals(locals())
+        if not callback.on_step():
+            return False
+        model._update_info_buffer(infos, dones)
+        n_steps += 1
+        rewards = np.asarray(rewards, dtype=np.float32)
+        timeouts = [
+            i
+            for i in np.flatnonzero(dones)
+            if infos[i].get("TimeLimit.truncated", False)
+            and infos[i].get("terminal_observation") is not None
+        ]
+        if timeouts:  # bootstrap the time limit with the critic (SB3 issue #633)
+            terminal = np.stack([infos[i]["terminal_observation"] for i in timeouts])
+            with torch.no_grad():
+                _m, tv = fused_forward(pol, torch.as_tensor(terminal, dtype=torch.float32))
+            rewards[timeouts] += model.gamma * tv.numpy()
+        p = buf.pos
+        buf.observations[p] = model._last_obs
+        buf.actions[p] = actions
+        buf.rewards[p] = rewards
+        buf.episode_starts[p] = model._last_episode_starts
+        buf.values[p] = values.numpy()
+        buf.log_probs[p] = log_probs.numpy()
+        if masked:
+            buf.active[p] = active
+        buf.pos += 1
+        buf.full = buf.pos == buf.buffer_size
+        model._last_obs = new_obs
+        model._last_episode_starts = dones
+        if masked:
+            active = np.array(getattr(env, "active", active), dtype=bool)
+    with torch.no_grad():
+        _m, last_values = fused_forward(pol, torch.as_tensor(new_obs, dtype=torch.float32))
+    rollout_buffer.compute_returns_and_advantage(last_values=last_values, dones=dones)
+    callback.update_locals(locals())
+    callback.on_rollout_end()
+    return True
