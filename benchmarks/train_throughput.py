@@ -1,12 +1,18 @@
 """PPO training throughput on the stage-1 task against a zero-cost env, in one run.
 
-Both runs use the curriculum's PPO settings (scenarios/curriculum.toml: 16 worlds,
+Every run uses the curriculum's PPO settings (scenarios/curriculum.toml: 16 worlds,
 n_steps 640, batch 1024, 3 epochs, 3 x 256 SiLU actor and critic, the anchor pass) and
 the same spaces; the zero-cost env returns zeros at once, so its rate is the ceiling
-that PPO's own work (inference, GAE, gradient steps) allows. Repetitions alternate
-between the two so machine noise hits both alike.
+that PPO's own work (inference, GAE, gradient steps) allows. Two learning loops, side by
+side: "sb3" is stable-baselines3's own `collect_rollouts` (the loop before the fast
+collection), "fast" is `agents.training.rollout` (one fused forward for all entries, no
+per-step distribution objects, arrays written straight into the buffer), with the
+update on `--update-threads` torch threads. "4 AVs" is the four-AV world of
+scenarios/training/four_avs_train.toml with all four AVs trainees of one shared policy
+(4 worlds x 4 = 16 entries, every AV's sample counted). Repetitions alternate between
+all cases so machine noise hits them alike; the load average is printed.
 
-    python benchmarks/train_throughput.py [--updates 2] [--reps 3]
+    python benchmarks/train_throughput.py [--updates 2] [--reps 3] [--update-threads 2]
     python benchmarks/train_throughput.py --ray [--reps 3]   # + train --backend ray, 1 vs 2
     python benchmarks/train_throughput.py --ray-only           # only the Ray part
 
@@ -124,46 +130,76 @@ def ray_rates(cur, stage, reps: int, updates: int) -> dict[str, list[float]]:
     return rates
 
 
+def learning_cases(cur, stage, update_threads: int) -> tuple[dict, list]:
+    """The models to time, by case name, and the envs to close afterwards."""
+    from dataclasses import replace
+
+    from cosim.scenario.loader import load_scenario
+
+    task = BatchedVecEnv(load_scenario(stage.scenario), cur.n_worlds, stage.trainee, seed=0)
+    zero = ZeroCostVecEnv(task)
+    four = ROOT / "scenarios" / "training" / "four_avs_train.toml"
+    shared = BatchedVecEnv(four, cur.n_worlds // 4, ("blue", "red", "blue2", "red2"), seed=0)
+    fast_ppo = replace(cur.ppo, update_threads=update_threads)
+    cases = {
+        "stage1, sb3 loop": (task, cur.ppo, False),
+        "zero-cost, sb3 loop": (zero, cur.ppo, False),
+        "stage1, fast loop": (task, fast_ppo, True),
+        "zero-cost, fast loop": (zero, fast_ppo, True),
+        "4 AVs shared, fast loop": (shared, fast_ppo, True),
+    }
+    models = {}
+    for name, (env, ppo, fast) in cases.items():
+        m = make_model(env, ppo, 0, None)
+        m.set_anchor()
+        m.anchor_coef = cur.ppo.anchor_coef
+        m.critic_warmup_updates = 0
+        m.fast_collection = fast
+        models[name] = m
+    return models, [task, shared]
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Measure and print both rates and their ratio."""
+    """Measure and print the rates and their ratios to the zero-cost ceiling."""
+    import os
+
     p = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
     p.add_argument("--updates", type=int, default=2, help="PPO updates per repetition")
     p.add_argument("--reps", type=int, default=3, help="interleaved repetitions")
+    p.add_argument(
+        "--update-threads", type=int, default=1, help="torch threads of the fast loop's update"
+    )
     p.add_argument("--ray", action="store_true", help="also train --backend ray, 1 vs 2 workers")
     p.add_argument("--ray-only", action="store_true", help="only train --backend ray, 1 vs 2")
     args = p.parse_args(argv)
     cur = load_curriculum(ROOT / "scenarios" / "curriculum.toml")
     stage = cur.stages[0]
-    from cosim.scenario.loader import load_scenario
-
     if args.ray_only:
         return print_ray(cur, stage, args.reps, args.updates)
-    task = BatchedVecEnv(load_scenario(stage.scenario), cur.n_worlds, stage.trainee, seed=0)
-    zero = ZeroCostVecEnv(task)
-    models = {
-        name: make_model(env, cur.ppo, 0, None)
-        for name, env in (("stage1", task), ("zero-cost", zero))
-    }
-    for m in models.values():
-        m.set_anchor()
-        m.anchor_coef = cur.ppo.anchor_coef
-        m.critic_warmup_updates = 0
+    models, envs = learning_cases(cur, stage, args.update_threads)
     steps = args.updates * cur.ppo.n_steps * cur.n_worlds
+    load0 = os.getloadavg()[0]
     for m in models.values():  # warm-up: compile kernels, first allocations
         m.learn(cur.ppo.n_steps * cur.n_worlds)
     rates: dict[str, list[float]] = {k: [] for k in models}
     for _ in range(args.reps):
         for name, m in models.items():
             rates[name].append(steps_per_second(m, steps))
-    task.close()
+    for env in envs:
+        env.close()
     med = {k: statistics.median(v) for k, v in rates.items()}
-    print(f"PPO throughput, {args.reps} interleaved repetitions of {steps} steps, medians:")
+    print(f"PPO throughput, {args.reps} interleaved repetitions of {steps} env steps, medians "
+          f"({os.cpu_count()} cores, load {load0:.2f} -> {os.getloadavg()[0]:.2f}; fast loop's "
+          f"update on {args.update_threads} torch thread(s)):")  # fmt: skip
     for k, v in rates.items():
-        print(f"  {k:10s} {med[k]:8.0f} steps/s   [{min(v):.0f} - {max(v):.0f}]")
-    ratio = med["stage1"] / med["zero-cost"]
-    print(f"  ratio stage1 / zero-cost = {ratio:.2f}   (goal >= 0.60)")
+        print(f"  {k:24s} {med[k]:8.0f} env steps/s   [{min(v):.0f} - {max(v):.0f}]")
+    for loop in ("sb3", "fast"):
+        ratio = med[f"stage1, {loop} loop"] / med[f"zero-cost, {loop} loop"]
+        print(f"  ratio stage1 / zero-cost, {loop} loop = {ratio:.2f}   (goal >= 0.80)")
+    gain = med["stage1, fast loop"] / med["stage1, sb3 loop"]
+    print(f"  stage1 fast / sb3 loop = {gain:.2f}x   (goal: >= 10k env steps/s)")
     return print_ray(cur, stage, args.reps, args.updates) if args.ray else 0
 
 

@@ -2,10 +2,11 @@
 
 `collect_rollouts` does what stable-baselines3's `OnPolicyAlgorithm.collect_rollouts`
 does (same buffer contents, the same callback calls with the same local names, time-limit
-bootstrapping), but per step it runs one fused actor and critic forward for every entry of
-the VecEnv (B worlds x T trainees), samples the Gaussian and its log-probability in
-closed form instead of building a distribution object, bootstraps all truncated entries
-in one critic call, and writes the arrays straight into the buffer. `MaskedRolloutBuffer`
+bootstrapping), but per step it runs one forward of the actor and critic stacked
+(`StackedActorCritic`) for every entry of the VecEnv (B worlds x T trainees), samples
+the Gaussian and its log-probability in closed form instead of building a distribution
+object, bootstraps all truncated entries in one critic call, and writes the arrays
+straight into the buffer. `MaskedRolloutBuffer`
 leaves out of the update the samples a multi-trainee env marks as padding
 (`BatchedVecEnv.active` False: a trainee already out while its world goes on).
 """
@@ -61,6 +62,52 @@ def fused_forward(policy: Any, obs: torch.Tensor) -> tuple[torch.Tensor, torch.T
     return mean, value.reshape(-1)
 
 
+class StackedActorCritic:
+    """A snapshot of the actor and critic stacked into one network of batched matmuls:
+    each layer is one ``baddbmm`` over both nets (the critic's 1-wide head padded to the
+    actor's width), so a step of the collection runs half as many small torch ops.
+    Valid while the weights do not change (one rollout); None where the nets differ in
+    shape or structure."""
+
+    def __init__(self, weights: list[torch.Tensor], biases: list[torch.Tensor], acts: list):
+        self.weights, self.biases, self.acts = weights, biases, acts
+
+    @classmethod
+    def of(cls, policy: Any) -> StackedActorCritic | None:
+        """Stack `policy`'s nets, or None if they are not two MLPs of the same shape."""
+        pi = [*policy.mlp_extractor.policy_net, policy.action_net]
+        vf = [*policy.mlp_extractor.value_net, policy.value_net]
+        if len(pi) != len(vf):
+            return None
+        weights, biases, acts = [], [], []
+        with torch.no_grad():
+            for a, c in zip(pi, vf, strict=True):
+                if isinstance(a, torch.nn.Linear) and isinstance(c, torch.nn.Linear):
+                    wa, wc, ba, bc = a.weight.T, c.weight.T, a.bias, c.bias
+                    if wa.shape[0] != wc.shape[0] or wc.shape[1] > wa.shape[1]:
+                        return None
+                    pad = wa.shape[1] - wc.shape[1]  # only the critic's head is narrower
+                    wc = torch.nn.functional.pad(wc, (0, pad))
+                    bc = torch.nn.functional.pad(bc, (0, pad))
+                    weights.append(torch.stack([wa, wc]).contiguous())
+                    biases.append(torch.stack([ba, bc])[:, None, :].contiguous())
+                    acts.append(None)
+                elif type(a) is type(c) and not list(a.parameters()) and acts and not acts[-1]:
+                    acts[-1] = a  # the (parameter-free) activation after that layer
+                else:
+                    return None
+        return cls(weights, biases, acts)
+
+    def __call__(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """Mean action (N, A) and value (N,) of every row."""
+        h = obs.expand(2, *obs.shape)
+        for w, b, act in zip(self.weights, self.biases, self.acts, strict=True):
+            h = torch.baddbmm(b, h, w)
+            if act is not None:
+                h = act(h)
+        return h[0], h[1, :, 0]
+
+
 def supports_fast_collection(model: Any) -> bool:
     """The fast path covers a Gaussian MlpPolicy on flat observations without gSDE."""
     pol = model.policy
@@ -96,12 +143,13 @@ def collect_rollouts(
         std = torch.exp(log_std)
         logp_const = float(-log_std.sum() - 0.5 * log_std.numel() * math.log(2.0 * math.pi))
     buf = rollout_buffer
+    forward = StackedActorCritic.of(pol) or (lambda obs: fused_forward(pol, obs))
     n_steps = 0
     new_obs, dones = model._last_obs, model._last_episode_starts
     while n_steps < n_rollout_steps:
-        with torch.no_grad():
+        with torch.inference_mode():
             obs_tensor = torch.as_tensor(model._last_obs, dtype=torch.float32)
-            mean, values = fused_forward(pol, obs_tensor)
+            mean, values = forward(obs_tensor)
             noise = torch.randn_like(mean)
             actions_t = mean + noise * std
             log_probs = logp_const - 0.5 * (noise * noise).sum(dim=1)
@@ -123,8 +171,8 @@ def collect_rollouts(
         ]
         if timeouts:  # bootstrap the time limit with the critic (SB3 issue #633)
             terminal = np.stack([infos[i]["terminal_observation"] for i in timeouts])
-            with torch.no_grad():
-                _m, tv = fused_forward(pol, torch.as_tensor(terminal, dtype=torch.float32))
+            with torch.inference_mode():
+                _m, tv = forward(torch.as_tensor(terminal, dtype=torch.float32))
             rewards[timeouts] += model.gamma * tv.numpy()
         p = buf.pos
         buf.observations[p] = model._last_obs
@@ -141,8 +189,8 @@ def collect_rollouts(
         model._last_episode_starts = dones
         if masked:
             active = np.array(getattr(env, "active", active), dtype=bool)
-    with torch.no_grad():
-        _m, last_values = fused_forward(pol, torch.as_tensor(new_obs, dtype=torch.float32))
+    with torch.inference_mode():
+        _m, last_values = forward(torch.as_tensor(new_obs, dtype=torch.float32))
     rollout_buffer.compute_returns_and_advantage(last_values=last_values, dones=dones)
     callback.update_locals(locals())
     callback.on_rollout_end()

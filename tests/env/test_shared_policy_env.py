@@ -136,3 +136,22 @@ def test_fast_collection_matches_sb3_on_logprob_formula() -> None:
     mine = const - 0.5 * (noise * noise).sum(1)
     ref = torch.distributions.Normal(mean, log_std.exp()).log_prob(act).sum(1)
     assert torch.allclose(mine, ref, atol=1e-5)
+
+
+def test_stacked_actor_critic_is_the_two_nets(closer) -> None:
+    from agents.training.rollout import StackedActorCritic
+
+    env = closer(BatchedVecEnv(STAGE1, 1, "blue", seed=0))
+    for hidden, act in (((32, 32), "silu"), ((16,), "tanh")):
+        cfg = PPOConfig(n_steps=16, batch_size=16, hidden=hidden, activation=act)
+        pol = make_model(env, cfg, 0, None).policy
+        stacked = StackedActorCritic.of(pol)
+        assert stacked is not None and len(stacked.weights) == len(hidden) + 1
+        obs = torch.rand(7, 37) * 2 - 1
+        with torch.no_grad():
+            mean, value = stacked(obs)
+            ref_mean, ref_value = fused_forward(pol, obs)
+            sb3_value = pol.predict_values(obs).reshape(-1)
+        assert torch.allclose(mean, ref_mean, atol=1e-6)
+        assert torch.allclose(value, ref_value, atol=1e-6)
+        assert torch.allclose(value, sb3_value, atol=1e-6)
