@@ -130,33 +130,74 @@ def ray_rates(cur, stage, reps: int, updates: int) -> dict[str, list[float]]:
     return rates
 
 
+def _model(env, ppo, cur, fast: bool):
+    """A PPO model of the curriculum's settings, anchor pass on, no critic warm-up."""
+    m = make_model(env, ppo, 0, None)
+    m.set_anchor()
+    m.anchor_coef = cur.ppo.anchor_coef
+    m.critic_warmup_updates = 0
+    m.fast_collection = fast
+    return m
+
+
 def learning_cases(cur, stage, update_threads: int) -> tuple[dict, list]:
-    """The models to time, by case name, and the envs to close afterwards."""
+    """The models to time in this process, by case name, and the envs to close."""
     from dataclasses import replace
 
     from cosim.scenario.loader import load_scenario
 
     task = BatchedVecEnv(load_scenario(stage.scenario), cur.n_worlds, stage.trainee, seed=0)
     zero = ZeroCostVecEnv(task)
-    four = ROOT / "scenarios" / "training" / "four_avs_train.toml"
-    shared = BatchedVecEnv(four, cur.n_worlds // 4, ("blue", "red", "blue2", "red2"), seed=0)
     fast_ppo = replace(cur.ppo, update_threads=update_threads)
     cases = {
         "stage1, sb3 loop": (task, cur.ppo, False),
         "zero-cost, sb3 loop": (zero, cur.ppo, False),
         "stage1, fast loop": (task, fast_ppo, True),
         "zero-cost, fast loop": (zero, fast_ppo, True),
-        "4 AVs shared, fast loop": (shared, fast_ppo, True),
     }
-    models = {}
-    for name, (env, ppo, fast) in cases.items():
-        m = make_model(env, ppo, 0, None)
-        m.set_anchor()
-        m.anchor_coef = cur.ppo.anchor_coef
-        m.critic_warmup_updates = 0
-        m.fast_collection = fast
-        models[name] = m
-    return models, [task, shared]
+    return {k: _model(env, ppo, cur, fast) for k, (env, ppo, fast) in cases.items()}, [task]
+
+
+def _four_avs_worker(conn, update_threads: int) -> None:
+    """Child process (libsumo: one simulation per process): the four-AV world, all four
+    AVs trainees of one shared policy (4 worlds x 4 = 16 entries); times learn(steps)
+    for every `steps` it receives, until None."""
+    from dataclasses import replace
+
+    cur = load_curriculum(ROOT / "scenarios" / "curriculum.toml")
+    four = ROOT / "scenarios" / "training" / "four_avs_train.toml"
+    env = BatchedVecEnv(four, cur.n_worlds // 4, ("blue", "red", "blue2", "red2"), seed=0)
+    m = _model(env, replace(cur.ppo, update_threads=update_threads), cur, True)
+    m.learn(cur.ppo.n_steps * cur.n_worlds)
+    conn.send("ready")
+    while (steps := conn.recv()) is not None:
+        conn.send(steps_per_second(m, steps))
+    env.close()
+
+
+class FourAvsCase:
+    """The four-AV case in its own process, timed when asked (so it interleaves)."""
+
+    def __init__(self, update_threads: int):
+        import multiprocessing as mp
+
+        ctx = mp.get_context("spawn")
+        self.conn, child = ctx.Pipe()
+        self.proc = ctx.Process(target=_four_avs_worker, args=(child, update_threads))
+        self.proc.start()
+        if self.conn.recv() != "ready":
+            raise RuntimeError("the four-AV worker did not start")
+
+    def learn(self, steps: int, reset_num_timesteps: bool = False) -> None:
+        """Ignored (the worker warmed up on its own)."""
+
+    def rate(self, steps: int) -> float:
+        self.conn.send(steps)
+        return self.conn.recv()
+
+    def close(self) -> None:
+        self.conn.send(None)
+        self.proc.join(timeout=30)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -178,15 +219,18 @@ def main(argv: list[str] | None = None) -> int:
     stage = cur.stages[0]
     if args.ray_only:
         return print_ray(cur, stage, args.reps, args.updates)
+    load0 = os.getloadavg()[0]
+    four = FourAvsCase(args.update_threads)
     models, envs = learning_cases(cur, stage, args.update_threads)
     steps = args.updates * cur.ppo.n_steps * cur.n_worlds
-    load0 = os.getloadavg()[0]
     for m in models.values():  # warm-up: compile kernels, first allocations
         m.learn(cur.ppo.n_steps * cur.n_worlds)
-    rates: dict[str, list[float]] = {k: [] for k in models}
+    rates: dict[str, list[float]] = {k: [] for k in [*models, "4 AVs shared, fast loop"]}
     for _ in range(args.reps):
         for name, m in models.items():
             rates[name].append(steps_per_second(m, steps))
+        rates["4 AVs shared, fast loop"].append(four.rate(steps))
+    four.close()
     for env in envs:
         env.close()
     med = {k: statistics.median(v) for k, v in rates.items()}
