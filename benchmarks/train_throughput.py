@@ -4,10 +4,11 @@ Every run uses the curriculum's PPO settings (scenarios/curriculum.toml: 16 worl
 n_steps 640, batch 1024, 3 epochs, 3 x 256 SiLU actor and critic, the anchor pass) and
 the same spaces; the zero-cost env returns zeros at once, so its rate is the ceiling
 that PPO's own work (inference, GAE, gradient steps) allows. Two learning loops, side by
-side: "sb3" is stable-baselines3's own `collect_rollouts` (the loop before the fast
-collection), "fast" is `agents.training.rollout` (one fused forward for all entries, no
-per-step distribution objects, arrays written straight into the buffer), with the
-update on `--update-threads` torch threads. "4 AVs" is the four-AV world of
+side: "sb3" is the loop before (stable-baselines3's own `collect_rollouts` and its Adam,
+a loop over the parameters), "fast" is today's (`agents.training.rollout`: one stacked
+actor-critic forward for all entries, no per-step distribution objects, arrays written
+straight into the buffer; Adam's fused kernel), with the update on `--update-threads`
+torch threads. "4 AVs" is the four-AV world of
 scenarios/training/four_avs_train.toml with all four AVs trainees of one shared policy
 (4 worlds x 4 = 16 entries, every AV's sample counted). Repetitions alternate between
 all cases so machine noise hits them alike; the load average is printed.
@@ -137,6 +138,10 @@ def _model(env, ppo, cur, fast: bool):
     m.anchor_coef = cur.ppo.anchor_coef
     m.critic_warmup_updates = 0
     m.fast_collection = fast
+    if not fast:  # the loop before: SB3's collection and SB3's Adam (a loop over parameters)
+        import torch
+
+        m.policy.optimizer = torch.optim.Adam(m.policy.parameters(), lr=ppo.learning_rate, eps=1e-5)
     return m
 
 

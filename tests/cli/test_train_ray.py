@@ -121,6 +121,21 @@ def test_ray_env_gives_the_local_observations(local_ray) -> None:
         np.testing.assert_array_equal(np.stack(mine), np.stack(obs)[:, 2 * i : 2 * i + 2])
 
 
+def test_ray_env_with_two_trainees_per_world(local_ray) -> None:
+    """B x T entries over the actors in world order, and the padding flags come back."""
+    stage4 = REPO / "scenarios" / "training" / "stage4_train.toml"
+    env = RayVecEnv(stage4, 3, ("blue", "red"), workers=2, seed=1)
+    try:
+        assert env.num_envs == 6 and list(env.bounds) == [0, 4, 6]
+        assert env.reset().shape == (6, 37) and len(env.seed(3)) == 6
+        env.reset()
+        obs, rew, done, infos = env.step(np.tile([0.0, 0.4], (6, 1)))
+        assert obs.shape == (6, 37) and rew.shape == done.shape == (6,) and len(infos) == 6
+        assert env.active.shape == (6,) and env.active.all()
+    finally:
+        env.close()
+
+
 def test_a_dead_worker_is_an_error_that_stops_the_others(local_ray) -> None:
     env = RayVecEnv(STAGE1, 4, "blue", workers=2, seed=0)
     pids = env.pids
