@@ -92,6 +92,15 @@ def steps_per_second(model, steps: int) -> float:
     return steps / (time.perf_counter() - t0)
 
 
+def wall_and_cpu_rates(model, steps: int) -> tuple[float, float]:
+    """Env steps per second of `learn(steps)`, per wall second and per CPU second of this
+    process (SUMO, numba and torch all run in it, torch on one thread): on a shared
+    machine the CPU rate says what the loop costs, the wall rate what it got."""
+    t0, c0 = time.perf_counter(), time.process_time()
+    model.learn(steps, reset_num_timesteps=False)
+    return steps / (time.perf_counter() - t0), steps / (time.process_time() - c0)
+
+
 def ray_rates(cur, stage, reps: int, updates: int) -> dict[str, list[float]]:
     """Env steps/s of RayVecEnv with 1 and with 2 workers: collection alone and PPO."""
     import ray
@@ -176,7 +185,7 @@ def _four_avs_worker(conn, update_threads: int) -> None:
     m.learn(cur.ppo.n_steps * cur.n_worlds)
     conn.send("ready")
     while (steps := conn.recv()) is not None:
-        conn.send(steps_per_second(m, steps))
+        conn.send(wall_and_cpu_rates(m, steps))
     env.close()
 
 
@@ -196,7 +205,7 @@ class FourAvsCase:
     def learn(self, steps: int, reset_num_timesteps: bool = False) -> None:
         """Ignored (the worker warmed up on its own)."""
 
-    def rate(self, steps: int) -> float:
+    def rate(self, steps: int) -> tuple[float, float]:
         self.conn.send(steps)
         return self.conn.recv()
 
@@ -230,25 +239,32 @@ def main(argv: list[str] | None = None) -> int:
     steps = args.updates * cur.ppo.n_steps * cur.n_worlds
     for m in models.values():  # warm-up: compile kernels, first allocations
         m.learn(cur.ppo.n_steps * cur.n_worlds)
-    rates: dict[str, list[float]] = {k: [] for k in [*models, "4 AVs shared, fast loop"]}
+    rates: dict[str, list[tuple[float, float]]] = {
+        k: [] for k in [*models, "4 AVs shared, fast loop"]
+    }
     for _ in range(args.reps):
         for name, m in models.items():
-            rates[name].append(steps_per_second(m, steps))
+            rates[name].append(wall_and_cpu_rates(m, steps))
         rates["4 AVs shared, fast loop"].append(four.rate(steps))
     four.close()
     for env in envs:
         env.close()
-    med = {k: statistics.median(v) for k, v in rates.items()}
+    wall = {k: statistics.median(r[0] for r in v) for k, v in rates.items()}
+    cpu = {k: statistics.median(r[1] for r in v) for k, v in rates.items()}
     print(f"PPO throughput, {args.reps} interleaved repetitions of {steps} env steps, medians "
           f"({os.cpu_count()} cores, load {load0:.2f} -> {os.getloadavg()[0]:.2f}; fast loop's "
           f"update on {args.update_threads} torch thread(s)):")  # fmt: skip
+    print(f"  {'case':24s} {'per wall s':>10s} {'[min - max]':>17s} {'per CPU s':>10s}")
     for k, v in rates.items():
-        print(f"  {k:24s} {med[k]:8.0f} env steps/s   [{min(v):.0f} - {max(v):.0f}]")
+        lo, hi = min(r[0] for r in v), max(r[0] for r in v)
+        print(f"  {k:24s} {wall[k]:10.0f} {f'[{lo:.0f} - {hi:.0f}]':>17s} {cpu[k]:10.0f}")
     for loop in ("sb3", "fast"):
-        ratio = med[f"stage1, {loop} loop"] / med[f"zero-cost, {loop} loop"]
-        print(f"  ratio stage1 / zero-cost, {loop} loop = {ratio:.2f}   (goal >= 0.80)")
-    gain = med["stage1, fast loop"] / med["stage1, sb3 loop"]
-    print(f"  stage1 fast / sb3 loop = {gain:.2f}x   (goal: >= 10k env steps/s)")
+        a, b = f"stage1, {loop} loop", f"zero-cost, {loop} loop"
+        print(f"  ratio stage1 / zero-cost, {loop} loop = {wall[a] / wall[b]:.2f} per wall s, "
+              f"{cpu[a] / cpu[b]:.2f} per CPU s   (goal >= 0.80)")  # fmt: skip
+    a, b = "stage1, fast loop", "stage1, sb3 loop"
+    print(f"  stage1 fast / sb3 loop = {wall[a] / wall[b]:.2f}x per wall s, "
+          f"{cpu[a] / cpu[b]:.2f}x per CPU s   (goal: >= 10k env steps/s)")  # fmt: skip
     return print_ray(cur, stage, args.reps, args.updates) if args.ray else 0
 
 
