@@ -155,3 +155,21 @@ def test_stacked_actor_critic_is_the_two_nets(closer) -> None:
         assert torch.allclose(mean, ref_mean, atol=1e-6)
         assert torch.allclose(value, ref_value, atol=1e-6)
         assert torch.allclose(value, sb3_value, atol=1e-6)
+
+
+def test_same_seed_same_shared_rollout(tmp_path, closer) -> None:
+    """Determinism: two runs of the two-trainee env with one seed give the same arrays."""
+    path = write_scenario(tmp_path, STAGE4, CRASHING)
+    runs = []
+    for _ in range(2):
+        env = BatchedVecEnv(path, 2, ("blue", "red"), seed=9)
+        try:
+            rng = np.random.default_rng(0)
+            out = [env.reset()]
+            for _ in range(80):
+                obs, rew, done, _ = env.step(rng.uniform(-1, 1, (4, 2)))
+                out += [obs, rew[:, None], done[:, None], env.active[:, None]]
+        finally:
+            env.close()
+        runs.append(np.concatenate([o.reshape(len(o), -1) for o in out], axis=1))
+    np.testing.assert_array_equal(runs[0], runs[1])
