@@ -75,6 +75,8 @@ class _Dagger:
 
     def __init__(self, model: PPO, env: BatchedVecEnv, cfg: ImitationConfig, seed: int):
         self.model, self.env, self.cfg, self.seed = model, env, cfg, seed
+        if env.core.n_trainees != 1:  # the expert shadows one vehicle per world
+            raise ValueError(f"DAgger imitates one trainee, the env has {env.core.trainees}")
         self.panel = ExpertPanel(env.core.world, env.core.slot)
         self.rng = np.random.default_rng(seed)
         self.opt = torch.optim.Adam(_actor_params(model), lr=cfg.learning_rate)
