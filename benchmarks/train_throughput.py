@@ -38,7 +38,7 @@ sys.path.insert(0, str(ROOT))
 
 from agents.training.config import load_curriculum  # noqa: E402
 from agents.training.model import make_model  # noqa: E402
-from agents.vec_env import BatchedVecEnv  # noqa: E402
+from agents.training.vec_env import BatchedVecEnv  # noqa: E402
 
 
 class ZeroCostVecEnv(VecEnv):

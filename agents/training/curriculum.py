@@ -34,7 +34,7 @@ from agents.training.config import CurriculumConfig, StageConfig
 from agents.training.evaluation import Evaluator, selection_set, with_policies
 from agents.training.imitation import run_dagger
 from agents.training.model import WarmupPPO, export_weights, import_weights, make_model
-from agents.vec_env import BatchedVecEnv
+from agents.training.vec_env import BatchedVecEnv
 from cosim.scenario.loader import load_scenario
 
 REPO_ROOT = Path(__file__).resolve().parents[2]  # the checkout (manifests name paths from it)

@@ -39,7 +39,7 @@ from agents.training.dagger_state import (
     save_snapshot,
 )
 from agents.training.expert import ExpertPanel
-from agents.vec_env import BatchedVecEnv
+from agents.training.vec_env import BatchedVecEnv
 
 
 @dataclass

@@ -63,7 +63,7 @@ class WorldsWorker:
     ):
         signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the driver's to handle
         from agents.training.evaluation import with_policies
-        from agents.vec_env import BatchedVecEnv
+        from agents.training.vec_env import BatchedVecEnv
         from cosim.scenario.loader import load_scenario
 
         cfg = with_policies(load_scenario(scenario), {k: Path(v) for k, v in partners.items()})

@@ -11,7 +11,7 @@ or left while the others still race is *inactive* until its world resets: its en
 returns zeros, reward 0, done False and ``active[e]`` False (a learner drops those
 samples), and done True at the reset (``info["inactive"]``, no episode statistics).
 With T = 1 every entry is always active and the core is the single-trainee env.
-The SB3 adapter (which imports stable-baselines3) lives in `agents.vec_env`.
+The SB3 adapter (which imports stable-baselines3) lives in `agents.training.vec_env`.
 A scenario that draws its course uses one course for all B worlds (``course_index``
 picks it for ``draw = "world"``; ``draw = "episode"`` redraws it at each full reset).
 """
@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from cosim.courses import episode_course_seed, is_distribution, with_course, world_course_seed
+from cosim.scene.courses import episode_course_seed, is_distribution, with_course, world_course_seed
 from cosim.envs.common import (
     action_array,
     action_space,
@@ -32,7 +32,7 @@ from cosim.envs.common import (
     vehicle_info,
 )
 from cosim.scenario.schema import ScenarioConfig
-from cosim.world import WorldBatch
+from cosim.world.batch import WorldBatch
 
 
 def trainee_names(trainees: str | Sequence[str]) -> tuple[str, ...]:

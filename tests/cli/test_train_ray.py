@@ -24,7 +24,7 @@ pytestmark = [pytest.mark.ray]
 
 from agents.cli import main  # noqa: E402
 from agents.training.ray_env import RayVecEnv, split_worlds, worker_seed  # noqa: E402
-from agents.vec_env import BatchedVecEnv  # noqa: E402
+from agents.training.vec_env import BatchedVecEnv  # noqa: E402
 from cosim.errors import CoopDriveError  # noqa: E402
 
 STAGE1 = REPO / "scenarios" / "training" / "stage1_train.toml"

@@ -11,9 +11,9 @@ from conftest import NO_JITTER, STAGE1, STAGE4, write_scenario
 from agents.training.config import PPOConfig
 from agents.training.model import make_model
 from agents.training.rollout import MaskedRolloutBuffer, fused_forward
-from agents.vec_env import BatchedVecEnv
+from agents.training.vec_env import BatchedVecEnv
 from cosim.envs.batched import trainee_names
-from cosim.world import FINISHED, OUT
+from cosim.world.batch import FINISHED, OUT
 
 CRASHING = "[episode]\nend_on_crash = true\n"
 

@@ -15,7 +15,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from conftest import DATA, STAGE4, write_scenario
 
 from cosim.scenario.loader import load_scenario
-from cosim.world import WorldBatch
+from cosim.world.batch import WorldBatch
 
 GOLDEN = DATA / "golden" / "stage4_obs_k1.npz"
 STEPS = 120
