@@ -13,7 +13,7 @@ from agents.training.model import make_model
 from agents.training.rollout import MaskedRolloutBuffer, fused_forward
 from agents.training.vec_env import BatchedVecEnv
 from cosim.envs.batched import trainee_names
-from cosim.world.batch import FINISHED, OUT
+from cosim.world.status import FINISHED, OUT
 
 CRASHING = "[episode]\nend_on_crash = true\n"
 
