@@ -256,14 +256,9 @@ def matrix_toml(cells: list[dict[str, Any]], name: str = "reproduce") -> str:
     return "\n".join(lines)
 
 
-def run(args: argparse.Namespace) -> int:
-    """Check everything, evaluate the resolved matrix, then write the report."""
-    from agents.evaluation.engine import evaluate
-    from agents.report import load_results
-    from agents.report.build import ReportInputs, build_report
-    from agents.report.figures import figure5
-    from agents.report.training_plots import stage_folders, training_figure
-    from agents.runs.results_io import atomic_write_text
+def _checked(args: argparse.Namespace) -> tuple[int, Path]:
+    """The worker count and the output folder, checked before anything is written."""
+    from agents.runs.store import check_out_folder
 
     if args.races is not None and args.races < 1:
         raise ConfigError("command line", "--races", f"must be at least 1, got {args.races}")
@@ -276,32 +271,22 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise ConfigError("command line", "--out", f"{out} exists and is not a folder")
-    from agents.runs.store import check_out_folder
-
     check_out_folder(out)
-    models = parse_models(args.models)
-    training = Path(args.training) if args.training else _shipped_training()
-    if training is not None:
-        stage_folders(training)  # one-line error for a folder without stages
-    files = [Path(m).resolve() for m in args.matrix] if args.matrix else [PAPER_MATRIX]
-    if not args.matrix and not args.paper_only:
-        files.append(BEYOND_MATRIX)
-    plan = plan_cells(files, args.races, models)
-    out.mkdir(parents=True, exist_ok=True)
-    resolved = out / RESOLVED
-    atomic_write_text(resolved, matrix_toml(plan.cells))
-    t0 = time.perf_counter()
-    rc = 0
-    if not args.report_only:
-        rc = evaluate(resolved, out, workers=workers, quiet=args.quiet)
-        if rc not in (0, 1):  # 1: some races failed; still report the others
-            return rc
-    wall = time.perf_counter() - t0
-    rs = load_results(out)
-    inp = ReportInputs(notes=plan.notes)
+    return workers, out
+
+
+def _settings(
+    args: argparse.Namespace,
+    files: list[Path],
+    plan: Plan,
+    models: dict[str, Path],
+    workers: int,
+    wall: float,
+) -> list[tuple[str, str]]:
+    """The report's settings table: commit, versions, command, matrices, races, seeds."""
     from agents.provenance import git_commit, package_version, versions
 
-    inp.settings = [
+    return [
         ("commit", git_commit()),
         ("coopdrive", package_version()),
         ("versions", ", ".join(f"{k} {v}" for k, v in versions().items() if v)),
@@ -328,6 +313,39 @@ def run(args: argparse.Namespace) -> int:
             "[summary.json](summary.json)",
         ),
     ]
+
+
+def run(args: argparse.Namespace) -> int:
+    """Check everything, evaluate the resolved matrix, then write the report."""
+    from agents.evaluation.engine import evaluate
+    from agents.report import load_results
+    from agents.report.build import ReportInputs, build_report
+    from agents.report.figures import figure5
+    from agents.report.training_plots import stage_folders, training_figure
+    from agents.runs.results_io import atomic_write_text
+
+    workers, out = _checked(args)
+    models = parse_models(args.models)
+    training = Path(args.training) if args.training else _shipped_training()
+    if training is not None:
+        stage_folders(training)  # one-line error for a folder without stages
+    files = [Path(m).resolve() for m in args.matrix] if args.matrix else [PAPER_MATRIX]
+    if not args.matrix and not args.paper_only:
+        files.append(BEYOND_MATRIX)
+    plan = plan_cells(files, args.races, models)
+    out.mkdir(parents=True, exist_ok=True)
+    resolved = out / RESOLVED
+    atomic_write_text(resolved, matrix_toml(plan.cells))
+    t0 = time.perf_counter()
+    rc = 0
+    if not args.report_only:
+        rc = evaluate(resolved, out, workers=workers, quiet=args.quiet)
+        if rc not in (0, 1):  # 1: some races failed; still report the others
+            return rc
+    wall = time.perf_counter() - t0
+    rs = load_results(out)
+    inp = ReportInputs(notes=plan.notes)
+    inp.settings = _settings(args, files, plan, models, workers, wall)
     try:
         inp.trajectories_png, inp.trajectories_note = figure5(out, resolved, rs)
     except (ValueError, KeyError) as err:
