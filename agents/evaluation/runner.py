@@ -69,6 +69,100 @@ def failed_row(cell: Cell, task: Identity, error: str) -> dict[str, Any]:
             "status": "failed", "error": " ".join(error.split())}  # fmt: skip
 
 
+class _LocalPool:
+    """The worker processes of one `run_local` call and the races they hold."""
+
+    def __init__(self, tasks: Sequence[Identity], cells: dict[str, Cell], workers: int,
+                 out_dir: str, on_row: Callable[[dict[str, Any]], None]):  # fmt: skip
+        self.ctx = mp.get_context("spawn")
+        self.queue = TaskQueue(tasks)
+        self.cells, self.workers, self.out_dir, self.on_row = cells, workers, out_dir, on_row
+        self.left = len(tasks)
+        self.pool: list[_Worker] = []
+        self.started = 0
+        self.idle_deaths = 0
+
+    def spawn(self) -> None:
+        """Start one more worker process."""
+        from agents.evaluation.worker import worker_main
+
+        self.started += 1
+        parent, child = self.ctx.Pipe(duplex=True)
+        proc = self.ctx.Process(target=worker_main, args=(child, self.started, self.out_dir),
+                                name=f"coopdrive-eval-{self.started}", daemon=True)  # fmt: skip
+        proc.start()
+        child.close()  # only the worker holds its end: its death closes the pipe
+        self.pool.append(_Worker(self.started, proc, parent))
+
+    def finish(self, w: _Worker, row: dict[str, Any]) -> None:
+        """A race of `w` is done (ok or failed for good): hand its row on."""
+        w.task = None
+        self.left -= 1
+        self.on_row(row)
+
+    def died(self, w: _Worker) -> None:
+        """`w` exited: retry its race (or record it as failed), give up on idle deaths."""
+        self.pool.remove(w)
+        w.proc.join(timeout=5)
+        w.conn.close()
+        code = w.proc.exitcode
+        if w.task is None:
+            self.idle_deaths += 1
+            if self.idle_deaths > 2 * self.workers:
+                raise SimulationError(f"evaluation workers keep exiting at start (exit "
+                                      f"status {code}); nothing to retry")  # fmt: skip
+        elif not self.queue.retry(w.task):
+            task, w.task = w.task, None
+            self.finish(w, failed_row(self.cells[task[0]], task, f"worker process died (exit "
+                        f"status {code}) on each of {MAX_TRIES} tries"))  # fmt: skip
+
+    def hand_out(self) -> None:
+        """Give every idle worker a task (of the cell it last raced, if any is left)."""
+        for w in self.pool:
+            task = self.queue.take(w.last_cell) if w.task is None else None
+            if task is None:
+                continue
+            try:
+                w.conn.send((self.cells[task[0]], task[1], task[2]))
+                w.task, w.last_cell = task, task[0]
+            except (BrokenPipeError, OSError):  # it just died idle: its sentinel says so
+                self.queue.by_cell[task[0]].appendleft(task)
+
+    def collect(self) -> None:
+        """Wait for a row or a death; handle every worker that has one."""
+        pool = self.pool
+        ready = set(wait([w.conn for w in pool] + [w.proc.sentinel for w in pool]))
+        for w in list(pool):
+            if w.conn in ready:
+                try:
+                    row = w.conn.recv()
+                except (EOFError, OSError):
+                    self.died(w)
+                    continue
+                task = w.task
+                if task is None:
+                    continue
+                if row.get("status") == "error":
+                    w.task = None
+                    if not self.queue.retry(task):
+                        self.finish(w, failed_row(self.cells[task[0]], task, row["error"]))
+                else:
+                    self.finish(w, row)
+            elif w.proc.sentinel in ready and not w.conn.poll():
+                self.died(w)
+
+    def run(self) -> None:
+        """Until every task has a row; workers replaced as they die."""
+        for _ in range(min(self.workers, self.left)):
+            self.spawn()
+        while self.left:
+            self.hand_out()
+            self.collect()
+            busy = sum(w.task is not None for w in self.pool)
+            while len(self.pool) < min(self.workers, len(self.queue) + busy):
+                self.spawn()
+
+
 def run_local(
     tasks: Sequence[Identity],
     cells: dict[str, Cell],
@@ -80,85 +174,13 @@ def run_local(
     (status ok or failed) in completion order, in this process."""
     if workers < 1:
         raise ValueError(f"workers must be at least 1, got {workers}")
-    ctx = mp.get_context("spawn")
-    queue = TaskQueue(tasks)
-    left = len(tasks)
-    pool: list[_Worker] = []
-    started = 0
-    idle_deaths = 0
-
-    def spawn() -> None:
-        nonlocal started
-        from agents.evaluation.worker import worker_main
-
-        started += 1
-        parent, child = ctx.Pipe(duplex=True)
-        proc = ctx.Process(target=worker_main, args=(child, started, out_dir),
-                           name=f"coopdrive-eval-{started}", daemon=True)  # fmt: skip
-        proc.start()
-        child.close()  # only the worker holds its end: its death closes the pipe
-        pool.append(_Worker(started, proc, parent))
-
-    def finish(w: _Worker, row: dict[str, Any]) -> None:
-        nonlocal left
-        w.task = None
-        left -= 1
-        on_row(row)
-
-    def died(w: _Worker) -> None:
-        nonlocal idle_deaths
-        pool.remove(w)
-        w.proc.join(timeout=5)
-        w.conn.close()
-        code = w.proc.exitcode
-        if w.task is None:
-            idle_deaths += 1
-            if idle_deaths > 2 * workers:
-                raise SimulationError(f"evaluation workers keep exiting at start (exit "
-                                      f"status {code}); nothing to retry")  # fmt: skip
-        elif not queue.retry(w.task):
-            task, w.task = w.task, None
-            finish(w, failed_row(cells[task[0]], task, f"worker process died (exit status "
-                                 f"{code}) on each of {MAX_TRIES} tries"))  # fmt: skip
-
+    pool = _LocalPool(tasks, cells, workers, out_dir, on_row)
     try:
-        for _ in range(min(workers, left)):
-            spawn()
-        while left:
-            for w in pool:
-                task = queue.take(w.last_cell) if w.task is None else None
-                if task is None:
-                    continue
-                try:
-                    w.conn.send((cells[task[0]], task[1], task[2]))
-                    w.task, w.last_cell = task, task[0]
-                except (BrokenPipeError, OSError):  # it just died idle: its sentinel says so
-                    queue.by_cell[task[0]].appendleft(task)
-            ready = set(wait([w.conn for w in pool] + [w.proc.sentinel for w in pool]))
-            for w in list(pool):
-                if w.conn in ready:
-                    try:
-                        row = w.conn.recv()
-                    except (EOFError, OSError):
-                        died(w)
-                        continue
-                    task = w.task
-                    if task is None:
-                        continue
-                    if row.get("status") == "error":
-                        w.task = None
-                        if not queue.retry(task):
-                            finish(w, failed_row(cells[task[0]], task, row["error"]))
-                    else:
-                        finish(w, row)
-                elif w.proc.sentinel in ready and not w.conn.poll():
-                    died(w)
-            while len(pool) < min(workers, len(queue) + sum(w.task is not None for w in pool)):
-                spawn()
+        pool.run()
     except BaseException:
-        _stop(pool, now=True)  # Ctrl-C or an error: do not wait for races in flight
+        _stop(pool.pool, now=True)  # Ctrl-C or an error: do not wait for races in flight
         raise
-    _stop(pool, now=False)
+    _stop(pool.pool, now=False)
 
 
 def _stop(pool: list[_Worker], now: bool) -> None:
