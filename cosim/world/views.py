@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -10,8 +10,25 @@ from cosim.drivers import DriverView
 from cosim.vehicle import dynamics
 from cosim.world.status import RACING
 
-if TYPE_CHECKING:
-    from cosim.world.batch import WorldBatch
+
+class WorldBatch(Protocol):
+    """What the views read of a `cosim.world.batch.WorldBatch` (so this module does not
+    import the batch that calls it)."""
+
+    V: int
+    status: np.ndarray
+    state: np.ndarray
+    s: np.ndarray
+    d: np.ndarray
+    world_of: np.ndarray
+    observation: np.ndarray
+    obstacle_boxes: list[np.ndarray]
+    obstacle_sd: list[np.ndarray]
+    params: Any
+    geometry: Any
+    track: Any
+
+    def time_s(self, world: int = 0) -> float: ...
 
 
 def _others_of_world(world: WorldBatch, w: int) -> tuple[np.ndarray, np.ndarray]:
