@@ -79,11 +79,15 @@ class StackedActorCritic:
         vf = [*policy.mlp_extractor.value_net, policy.value_net]
         if len(pi) != len(vf):
             return None
-        weights, biases, acts = [], [], []
+        weights: list[torch.Tensor] = []
+        biases: list[torch.Tensor] = []
+        acts: list[Any] = []
         with torch.no_grad():
             for a, c in zip(pi, vf, strict=True):
                 if isinstance(a, torch.nn.Linear) and isinstance(c, torch.nn.Linear):
-                    wa, wc, ba, bc = a.weight.T, c.weight.T, a.bias, c.bias
+                    wa, wc = a.weight.T, c.weight.T
+                    ba: torch.Tensor = a.bias
+                    bc: torch.Tensor = c.bias
                     if wa.shape[0] != wc.shape[0] or wc.shape[1] > wa.shape[1]:
                         return None
                     pad = wa.shape[1] - wc.shape[1]  # only the critic's head is narrower
@@ -182,7 +186,7 @@ def collect_rollouts(
         buf.values[p] = values.numpy()
         buf.log_probs[p] = log_probs.numpy()
         if masked:
-            buf.active[p] = active
+            buf.active[p] = active  # type: ignore[attr-defined]  # MaskedRolloutBuffer
         buf.pos += 1
         buf.full = buf.pos == buf.buffer_size
         model._last_obs = new_obs

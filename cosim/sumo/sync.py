@@ -8,6 +8,7 @@ between the worlds' local frame and SUMO's, through `cosim.sumo.bridge` only.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -243,7 +244,7 @@ class SumoSync:
         except SimulationError as err:
             raise self._explained(err) from None
 
-    def move_front(self, ids: list[str], front_poses: list[list[float]]) -> None:
+    def move_front(self, ids: list[str], front_poses: Sequence[Sequence[float]]) -> None:
         """`move` for poses already converted to SUMO's frame and terms (front-bumper x, y
         [m], SUMO angle [deg]), as the world step's fused kernel writes them."""
         assert self.bridge is not None

@@ -148,6 +148,7 @@ class FusedStep:
         acts = None if agent_actions is None else np.asarray(agent_actions, dtype=np.float64)
         if acts is None or acts.size != self.n_actions:
             w._check_actions(agent_actions)  # raises the reference step's error
+        assert acts is not None
         return acts.reshape(-1)
 
     def _drive(self, racing: np.ndarray) -> int:
