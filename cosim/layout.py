@@ -270,3 +270,19 @@ def draw_start(cfg: StartConfig, rng: np.random.Generator) -> StartPose:
         else 0.0
     )
     return StartPose(float(ds), float(dd), float(dyaw))
+
+
+LEAD_LANES = {"right": (0,), "left": (1,), "either": (0, 1)}
+
+
+def draw_stagger(cfg: StartConfig, rng: np.random.Generator) -> tuple[int, float]:
+    """(lane index whose cars start ahead, gap [m]) of one world's start; gap 0 = abreast.
+
+    Draws nothing when starts are not staggered, so older scenarios keep their seeds."""
+    if not cfg.staggered:
+        return 0, 0.0
+    lead = int(rng.choice(LEAD_LANES[cfg.stagger_lead]))
+    if rng.random() < cfg.abreast_prob:
+        return lead, 0.0
+    lo, hi = cfg.stagger_m
+    return lead, float(rng.uniform(lo, hi))

@@ -172,6 +172,7 @@ class WorldBatch(EpisodeMixin):
         self.steps = np.zeros(self.B, dtype=np.int64)
         self.episode = np.zeros(self.B, dtype=np.int64)
         self.layouts: list[tuple] = [() for _ in range(self.B)]
+        self.start_stagger: list[tuple[int, float]] = [(0, 0.0)] * self.B  # (lead lane, gap m)
         self.obstacle_boxes: list[np.ndarray] = [np.zeros((0, 5)) for _ in range(self.B)]
         self.obstacle_sd: list[np.ndarray] = [np.zeros((0, 2)) for _ in range(self.B)]
         self._pending_obstacle_readback = np.zeros(self.B, dtype=bool)

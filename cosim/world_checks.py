@@ -25,6 +25,7 @@ def _clear_of_starts_m(c: ScenarioConfig, t: Track, params: VehicleParams) -> fl
     """Least arc length [m] of a box centre that keeps it clear of every start position."""
     # the furthest any start can be: start line + jitter + the largest offset + a car
     front = t.start_s_m + c.start.s_jitter_m + max(v.start_offset_m for v in c.vehicles)
+    front += c.start.stagger_m[1]
     return front + params.length_m + c.obstacles.length_m / 2 + 10.0
 
 
@@ -74,7 +75,7 @@ def check_track_fit(
         )
     for i, v in enumerate(c.vehicles):
         s0 = t.start_s_m + v.start_offset_m
-        if not (s0 - params.length_m / 2 >= 0.0 and s0 < t.finish_s_m):
+        if not (s0 - params.length_m / 2 >= 0.0 and s0 + c.start.stagger_m[1] < t.finish_s_m):
             raise ConfigError(
                 file,
                 f"[vehicles[{i}]].start_offset_m",

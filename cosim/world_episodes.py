@@ -15,7 +15,7 @@ import numpy as np
 
 from cosim import checkpoints, dynamics, rewards
 from cosim.drivers import DriverContext, make_driver
-from cosim.layout import draw_layout, draw_start
+from cosim.layout import draw_layout, draw_stagger, draw_start
 from cosim.sumo_sync import SumoCars
 
 RACING, WAITING, FINISHED, OUT = 0, 1, 2, 3  # ordered: status >= FINISHED means done
@@ -78,10 +78,13 @@ class EpisodeMixin:
         self._any_pending_readback = bool(self._pending_obstacle_readback.any())
         self.geometry.set_obstacles(w, boxes)
         shared = draw_start(cfg.start, self.rng)
+        lead, gap_m = draw_stagger(cfg.start, self.rng)
+        self.start_stagger[w] = (lead, gap_m)
         for v, vc in enumerate(cfg.vehicles):
             g = w * self.V + v
             own = draw_start(cfg.start, self.rng)
-            s0 = t.start_s_m + vc.start_offset_m + shared.ds_m
+            ahead = gap_m if int(self.lane[g]) == lead else 0.0
+            s0 = t.start_s_m + vc.start_offset_m + shared.ds_m + ahead
             x, y, yaw = t.pose_on_lane(int(self.lane[g]), s0, own.dd_m)
             self.start_pose[g] = (x, y, yaw + own.dyaw_rad)
             self.status[g] = RACING

@@ -220,6 +220,32 @@ class StartConfig:
     s_jitter_m: float = spec(0.0, doc="start moved forward by U(0, this)", unit="m", ge=0, le=200)
     lateral_jitter_m: float = spec(0.0, doc="lateral offset U(-this, this)", unit="m", ge=0, le=1)
     yaw_jitter_deg: float = spec(0.0, doc="heading offset U(-this, this)", unit="deg", ge=0, le=15)
+    stagger_m: tuple[float, float] = spec(
+        (0.0, 0.0),
+        doc="per world and episode: the cars of one lane (`stagger_lead`) start U(low, high) "
+        "ahead of the other lane's; [0, 0] = abreast",
+        unit="m",
+        ge=0,
+        le=100,
+    )
+    stagger_lead: Literal["either", "right", "left"] = spec(
+        "either", doc="the lane whose cars start ahead: drawn per world and episode, or fixed"
+    )
+    abreast_prob: float = spec(
+        0.0, doc="with stagger_m: the share of starts that stay abreast", ge=0, le=1
+    )
+
+    def __post_init__(self) -> None:
+        lo, hi = self.stagger_m
+        if hi < lo:
+            raise ValueError(
+                f"stagger_m: must be [low, high] with high >= low, got [{lo:g}, {hi:g}]"
+            )
+
+    @property
+    def staggered(self) -> bool:
+        """True if starts may be staggered (a draw per world and episode)."""
+        return self.stagger_m[1] > 0.0 and self.abreast_prob < 1.0
 
 
 @dataclass(frozen=True)
@@ -256,9 +282,7 @@ class ObstacleConfig:
         ge=1,
         le=1000,
     )
-    placements: tuple[ObstaclePlacement, ...] = spec(
-        (), doc="fixed mode: the boxes", max_len=100
-    )
+    placements: tuple[ObstaclePlacement, ...] = spec((), doc="fixed mode: the boxes", max_len=100)
     validation_layouts: int = spec(
         50,
         doc="size of the fixed validation layout set (drawn apart from the held-out one)",
