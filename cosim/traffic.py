@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from cosim.scenario.schema import TrafficConfig
+from cosim.scenario.schema import TrafficConfig, TrafficScatterConfig
 from cosim.sumo_sync import SumoSync
 from cosim.track import Track
 
@@ -36,7 +36,7 @@ class TrafficManager:
     @property
     def active(self) -> bool:
         """True if the scenario has any background traffic."""
-        return bool(self.cfg.flows or self.cfg.cars)
+        return bool(self.cfg.flows or self.cfg.cars or self.cfg.scatter)
 
     def declare_types(self) -> None:
         """Define the scenario's vehicle types in SUMO (after each SUMO start)."""
@@ -62,12 +62,20 @@ class TrafficManager:
         self._ids = [set() for _ in range(self.n_worlds)]
         self._serial = 0  # a fresh SUMO: ids start again, so a seeded run repeats exactly
 
-    def reset_world(self, w: int, present: set[str]) -> None:
-        """Remove world w's cars (those still in SUMO: `present`) and re-arm its cars."""
+    def reset_world(self, w: int, present: set[str], rng: np.random.Generator | None = None) -> int:
+        """Remove world w's cars (those still in SUMO: `present`), re-arm its cars and
+        spread its [traffic.scatter] cars (drawn from `rng`); the number spread."""
         for vid in self._ids[w] & present:
             self.sumo.bridge.remove(vid)
         self._ids[w] = set()
         self._pending[w] = list(range(len(self.cfg.cars)))
+        if self.cfg.scatter is None or rng is None:
+            return 0
+        spots = scatter_spots(self.cfg.scatter, self.track, rng)
+        for k, (lane, s_m) in enumerate(spots):
+            self._insert_at(w, f"scatter{k}_", self.cfg.scatter.vtype, lane, s_m,
+                            self.cfg.scatter.speed_mps)  # fmt: skip
+        return len(spots)
 
     def step(self, time_s: np.ndarray, rng: np.random.Generator) -> None:
         """Insert this step's cars; `time_s` (B,) is each world's episode time [s]."""
@@ -116,25 +124,53 @@ class TrafficManager:
                 return road
         return road
 
-    def _insert_car(self, w: int, c: int) -> None:
-        car = self.cfg.cars[c]
-        lane = LANES[car.lane]
-        edge, pos, lane_idx = self._road(w, lane, car.s_m)
+    def _insert_at(
+        self, w: int, tag: str, vtype: str, lane: int, s_m: float, speed_mps: float
+    ) -> tuple[str, list[str], str] | None:
+        """A car of `vtype` entering lane `lane` at arc length `s_m` of world w's course:
+        (its id, its route, its edge), or None if the spot is not on a route edge."""
+        edge, pos, lane_idx = self._road(w, lane, s_m)
         route = [self.sumo.edge_id(w, e) for e in self.track.route]
         if edge not in route:
-            raise ValueError(f"[traffic.cars] {car.id!r}: s_m = {car.s_m:g} is not on the course")
+            return None
         route_id = f"w{w}_from_{edge}"
         self.sumo.bridge.add_route(route_id, route[route.index(edge) :])
-        vid = self._new_id(w, f"car_{car.id}_")
+        vid = self._new_id(w, tag)
         self.sumo.bridge.add_traffic_vehicle(
             vid,
             route_id=route_id,
-            type_id=f"traffic_{car.vtype}",
+            type_id=f"traffic_{vtype}",
             depart_pos_m=pos,
             depart_lane=lane_idx,
-            depart_speed=car.speed_mps,
+            depart_speed=speed_mps,
         )
+        return vid, route[route.index(edge) :], edge
+
+    def _insert_car(self, w: int, c: int) -> None:
+        car = self.cfg.cars[c]
+        lane = LANES[car.lane]
+        placed = self._insert_at(w, f"car_{car.id}_", car.vtype, lane, car.s_m, car.speed_mps)
+        if placed is None:
+            raise ValueError(f"[traffic.cars] {car.id!r}: s_m = {car.s_m:g} is not on the course")
+        vid, route, _ = placed
         if car.stop_s_m is not None:
             s_edge, s_pos, s_lane = self._road(w, lane, car.stop_s_m)
-            if s_edge in route[route.index(edge) :] and math.isfinite(car.stop_duration_s):
+            if s_edge in route and math.isfinite(car.stop_duration_s):
                 self.sumo.bridge.add_stop(vid, s_edge, s_pos, s_lane, car.stop_duration_s)
+
+
+def scatter_spots(
+    cfg: TrafficScatterConfig, track: Track, rng: np.random.Generator
+) -> list[tuple[int, float]]:
+    """(lane, arc length [m]) of one world's scattered cars: a count drawn from
+    cfg.count, each on its own slot of a min_gap_m grid per lane (so no two cars of a lane
+    are closer), from clear_of_start_m past the start line to 5 m before the route end."""
+    lo, hi = cfg.count
+    n = int(rng.integers(lo, hi + 1))
+    first = track.start_s_m + cfg.clear_of_start_m
+    grid = np.arange(first, track.length_m - 5.0, cfg.min_gap_m)
+    slots = [(lane, float(s)) for lane in (0, 1) for s in grid]
+    if n == 0 or not slots:
+        return []
+    pick = rng.choice(len(slots), size=min(n, len(slots)), replace=False)
+    return sorted(slots[int(i)] for i in pick)

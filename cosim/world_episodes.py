@@ -62,7 +62,7 @@ class EpisodeMixin:
         self.episode[w] += 1
         self.steps[w] = 0
         if self.traffic.active:
-            self.traffic.reset_world(w, set(self.geometry.sumo_cars.ids))
+            self.traffic.reset_world(w, set(self.geometry.sumo_cars.ids), self.rng)
         layout = draw_layout(cfg.obstacles, self.rng, self.file, self.obstacle_slots)
         self.layouts[w] = layout
         boxes = np.zeros((len(layout), 5))

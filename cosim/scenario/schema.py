@@ -405,6 +405,29 @@ class SumoCarConfig:
 
 
 @dataclass(frozen=True)
+class TrafficScatterConfig:
+    """SUMO cars spread along the course at every episode start, their number drawn per
+    world and episode (background traffic from none to dense)."""
+
+    vtype: str = spec(doc="a [[traffic.vtypes]] id")
+    count: tuple[int, int] = spec(
+        (0, 0), doc="cars per world: drawn from low..high (both included) per episode", ge=0, le=200
+    )
+    min_gap_m: float = spec(
+        15.0, doc="least distance between two cars of one lane", unit="m", ge=8, le=200
+    )
+    clear_of_start_m: float = spec(
+        30.0, doc="no car from the start line to this far ahead of it", unit="m", ge=0, le=500
+    )
+    speed_mps: float = spec(5.0, doc="speed at entry", unit="m/s", ge=0, le=60)
+
+    def __post_init__(self) -> None:
+        lo, hi = self.count
+        if hi < lo:
+            raise ValueError(f"count: must be [low, high] with high >= low, got [{lo}, {hi}]")
+
+
+@dataclass(frozen=True)
 class TrafficConfig:
     """Background traffic driven by SUMO's own car-following models (ours, not the paper)."""
 
@@ -413,11 +436,17 @@ class TrafficConfig:
     cars: tuple[SumoCarConfig, ...] = spec(
         (), doc="[[traffic.cars]] (dynamic obstacles)", max_len=1000
     )
+    scatter: TrafficScatterConfig | None = spec(
+        None, doc="[traffic.scatter]: cars spread along the course at every episode start"
+    )
 
     def __post_init__(self) -> None:
         ids = [t.id for t in self.vtypes]
         if len(set(ids)) != len(ids):
             raise ValueError(f"vtypes: duplicate type id in {ids}")
+        if self.scatter is not None and self.scatter.vtype not in ids:
+            known = ", ".join(ids) or "none defined"
+            raise ValueError(f"scatter: uses vtype {clip(self.scatter.vtype)}; types: {known}")
         for kind, items in (("flows", self.flows), ("cars", self.cars)):
             for i, item in enumerate(items):
                 if item.vtype not in ids:
