@@ -212,7 +212,7 @@ def with_participant(cfg: ScenarioConfig, number: int, preset: str) -> ScenarioC
     return replace(cfg, vehicles=vehicles)
 
 
-def _on_drawn_course(world: WorldBatch, cfg: ScenarioConfig, seed: int, gui: bool) -> WorldBatch:
+def on_drawn_course(world: WorldBatch, cfg: ScenarioConfig, seed: int, gui: bool) -> WorldBatch:
     """With ``[track] generator`` ``draw = "episode"``: the world on race `seed`'s course."""
     from cosim.courses import episode_course_seed, is_distribution, with_course
 
@@ -264,7 +264,7 @@ def run_races(
         try:
             for k in todo:
                 i = g * laps + k
-                world = _on_drawn_course(world, gcfg, seeds[i], gui)
+                world = on_drawn_course(world, gcfg, seeds[i], gui)
                 if fcd_dir is not None:
                     fcd_dir.mkdir(parents=True, exist_ok=True)
                     world.sumo.fcd_output = fcd_dir / f"race_{i + 1:04d}.fcd.xml"

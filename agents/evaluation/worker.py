@@ -134,13 +134,14 @@ def close_world() -> None:
 
 def run_task(cell: Cell, seed: int, race: int, worker: int, out_dir: str | None) -> dict:
     """Run race `race` of run `seed` of `cell` here; its results row (status ok)."""
-    from agents.races import run_race
+    from agents.races import on_drawn_course, run_race
 
     _maybe_crash(cell, seed, race, out_dir)
     number, preset, race_seed = race_plan(cell, seed, race)
     t0, c0 = time.perf_counter(), time.process_time()
     world = _world_for(cell, number)
     try:
+        world = _WORLD["world"] = on_drawn_course(world, world.cfg, race_seed, False)
         res = run_race(world, race, race_seed, record=True)
     except BaseException:
         close_world()  # a world that failed mid-race is not reused

@@ -40,11 +40,17 @@ def _mark(value: Any, dotted: str, origins: dict[str, str], shown: str) -> None:
             _mark(v, f"{dotted}.{k}", origins, shown)
 
 
-def _load_raw(path: Path, shown: str, depth: int, origins: dict[str, str]) -> dict[str, Any]:
+def _load_raw(
+    path: Path, shown: str, depth: int, origins: dict[str, str], chain: list[str] | None = None
+) -> dict[str, Any]:
+    """The merged table of `path` and the files it extends; `chain` gets the file names,
+    the base first."""
+    chain = [] if chain is None else chain
     data = read_toml(path, shown)
     parent = data.pop("extends", None)
     if parent is None:
         _mark_all(data, origins, shown)
+        chain.append(shown)
         return data
     if not isinstance(parent, str) or not parent or len(parent) > 4096 or "\0" in parent:
         raise ConfigError(shown, "extends", f"must be a file path string, got {clip(parent)}")
@@ -62,7 +68,8 @@ def _load_raw(path: Path, shown: str, depth: int, origins: dict[str, str]) -> di
         )
     if problem:
         raise ConfigError(shown, "extends", f"{clip(parent, quote=False)} {problem}")
-    base = _load_raw(parent_path, str(parent_path), depth + 1, origins)
+    base = _load_raw(parent_path, str(parent_path), depth + 1, origins, chain)
+    chain.append(shown)
     return _merge(base, data, origins, shown)
 
 
@@ -81,9 +88,11 @@ def load_scenario(path: str | Path, overrides: Mapping[str, Any] | None = None) 
         path = path.resolve()
     except (OSError, RuntimeError) as err:  # a symlink loop, a name too long
         raise ConfigError(shown, "", f"cannot be read ({clip(err)})") from None
-    data = _load_raw(path, shown, 0, origins)
+    chain: list[str] = []
+    data = _load_raw(path, shown, 0, origins, chain)
     if overrides:
         data = _merge(data, dict(overrides), origins, "command line")
+        chain.append("command line")
     ctx = Context(shown, path.parent, origins)
     cfg = build(ScenarioConfig, data, ctx)
     _cross_check(cfg, ctx)
@@ -93,12 +102,13 @@ def load_scenario(path: str | Path, overrides: Mapping[str, Any] | None = None) 
     if cfg.track.generator is None:
         return cfg
     if cfg.track.net is not None or cfg.track.route:
-        # the file that extends the other one decides; one file must not set both
+        # the file later in the extends chain decides; one file must not set both
         gen_file, net_file = ctx.origin_of("track.generator"), ctx.origin_of("track.net")
-        if net_file == ctx.file and gen_file != ctx.file:
-            return replace(cfg, track=replace(cfg.track, generator=None))
-        if gen_file == net_file or gen_file != ctx.file:
+        rank = {name: i for i, name in enumerate(chain)}
+        if gen_file == net_file:
             raise ctx.fail("track.generator", "give either net + route or a generator, not both")
+        if rank.get(net_file, len(chain)) > rank.get(gen_file, len(chain)):
+            return replace(cfg, track=replace(cfg.track, generator=None))
         cfg = replace(cfg, track=replace(cfg.track, net=None, route=()))
     from cosim.courses import resolve_generator
 
