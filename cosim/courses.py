@@ -35,6 +35,17 @@ def course_pool(g: CourseGeneratorConfig) -> tuple[tuple[int, ...], object]:
     return ((g.seed,) if g.seed is not None else g.seeds), params
 
 
+def zoo_sets_drawn(g: CourseGeneratorConfig) -> frozenset[str]:
+    """The track zoo sets ('train', 'validation', 'test') whose courses `g` may drive: its
+    zoo set, or the sets holding any of its seeds (whatever its parameters: strict)."""
+    from sumo_net.zoo import zoo_set_of
+
+    if g.zoo != "none":
+        return frozenset({g.zoo})
+    seeds = (g.seed,) if g.seed is not None else g.seeds
+    return frozenset(s for s in (zoo_set_of(int(x)) for x in seeds) if s is not None)
+
+
 def is_distribution(cfg: ScenarioConfig) -> bool:
     """True when the scenario draws its course from a set (seeds or zoo)."""
     g = cfg.track.generator

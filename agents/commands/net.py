@@ -68,7 +68,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "train.toml, test.toml), built on demand into the cache. Prints one line per course.",
         epilog="Example: coopdrive net zoo test --build",
     )
-    zoo.add_argument("set", choices=("train", "test"), help="which set")
+    zoo.add_argument("set", choices=("train", "validation", "test"), help="which set")
     zoo.add_argument("--build", action="store_true", help="build the courses (cached)")
     zoo.add_argument("--limit", type=int, default=None, help="only the first N courses")
     zoo.set_defaults(func=zoo_command)

@@ -102,7 +102,7 @@ def train_command(args: argparse.Namespace) -> int:
     """Validate the curriculum, then train (Ctrl-C saves; --resume continues)."""
     from agents.training.config import load_curriculum
     from agents.training.curriculum import CurriculumRunner
-    from agents.training.evaluation import check_selection
+    from agents.training.evaluation import check_selection, check_training_courses
     from cosim.scenario.loader import load_scenario
 
     cfg = load_curriculum(args.curriculum)
@@ -123,6 +123,8 @@ def train_command(args: argparse.Namespace) -> int:
                 )
             if key == "eval_scenario":
                 check_selection(sc, str(args.curriculum), f"[stages[{i}]].eval_scenario")
+            else:
+                check_training_courses(sc, str(args.curriculum), f"[stages[{i}]].scenario")
     out = Path(args.out) if args.out else Path("runs") / "train" / cfg.name
     from agents.run_store import check_out_folder
 

@@ -46,16 +46,20 @@ def selection_set(cfg: ScenarioConfig) -> str:
 def check_selection(cfg: ScenarioConfig, file: str, field: str) -> None:
     """ConfigError unless weights picked on `cfg` are picked apart from the test sets:
     random layouts must come from the validation set (fixed or no boxes are allowed) and
-    courses never from the track zoo's test set."""
+    generated courses from the track zoo's validation set only (never a test or a
+    training course)."""
+    from cosim.courses import zoo_sets_drawn
     from cosim.errors import ConfigError
 
     gen = cfg.track.generator
-    if gen is not None and gen.zoo == "test":
+    bad = sorted(zoo_sets_drawn(gen) - {"validation"}) if gen is not None else []
+    if bad:
         raise ConfigError(
             file,
             field,
-            f"{cfg.name} draws courses from the track zoo's test set; weights must never be "
-            "selected on test courses",
+            f"{cfg.name} draws courses from the track zoo's {' and '.join(bad)} set; weights "
+            "must be selected on the validation courses ({zoo = 'validation'}), never on "
+            "test or training courses",
         )
     chosen = selection_set(cfg)
     if chosen in ("heldout", "any", "train"):
@@ -64,6 +68,23 @@ def check_selection(cfg: ScenarioConfig, file: str, field: str) -> None:
             field,
             f"{cfg.name} races on layout_set '{chosen}'; weights must be selected on the "
             "validation layouts (e.g. scenarios/validation/stage1_val.toml)",
+        )
+
+
+def check_training_courses(cfg: ScenarioConfig, file: str, field: str) -> None:
+    """ConfigError if a training scenario may drive a validation or a test course of the
+    track zoo (they are kept for selection and evaluation)."""
+    from cosim.courses import zoo_sets_drawn
+    from cosim.errors import ConfigError
+
+    gen = cfg.track.generator
+    bad = sorted(zoo_sets_drawn(gen) & {"validation", "test"}) if gen is not None else []
+    if bad:
+        raise ConfigError(
+            file,
+            field,
+            f"{cfg.name} trains on courses of the track zoo's {' and '.join(bad)} set; "
+            "training draws from {zoo = 'train'} only",
         )
 
 

@@ -33,8 +33,10 @@ class CourseGeneratorConfig:
     seeds: tuple[int, ...] = spec(
         (), doc="draw the course from these seeds", ge=0, lt=2**31, max_len=100000
     )
-    zoo: Literal["none", "train", "test"] = spec(
-        "none", doc="draw from the track zoo's set (with the set's own parameters)"
+    zoo: Literal["none", "train", "validation", "test"] = spec(
+        "none",
+        doc="draw from the track zoo's set (with the set's own parameters): 'train' to "
+        "train, 'validation' to select weights, 'test' to evaluate",
     )
     draw: Literal["world", "episode"] = spec(
         "world",
