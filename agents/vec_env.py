@@ -17,6 +17,8 @@ import numpy as np
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices
 
 from cosim.envs.batched import BatchedCore
+from cosim.envs.common import as_config
+from cosim.envs.course_groups import CourseGroupsCore
 from cosim.scenario.schema import ScenarioConfig
 
 
@@ -24,9 +26,23 @@ class BatchedVecEnv(VecEnv):
     """`n_worlds` independent episodes of `trainee` in one process and one SUMO."""
 
     def __init__(
-        self, scenario: str | Path | ScenarioConfig, n_worlds: int, trainee: str, seed: int = 0
+        self,
+        scenario: str | Path | ScenarioConfig,
+        n_worlds: int,
+        trainee: str,
+        seed: int = 0,
+        *,
+        course_index: int = 0,
     ):
-        self.core = BatchedCore(scenario, n_worlds, trainee)
+        cfg = as_config(scenario)
+        gen = cfg.track.generator
+        groups = min(n_worlds, gen.courses_at_once) if gen is not None and gen.seed is None else 1
+        if groups > 1:  # worlds on several courses at once: one process (SUMO) per course
+            self.core: Any = CourseGroupsCore(
+                cfg, n_worlds, trainee, groups=groups, course_index=course_index
+            )
+        else:
+            self.core = BatchedCore(cfg, n_worlds, trainee, course_index=course_index)
         super().__init__(n_worlds, self.core.observation_space, self.core.action_space)
         self._seed = int(seed)
         self._actions: np.ndarray | None = None

@@ -43,6 +43,13 @@ class CourseGeneratorConfig:
         doc="with seeds or zoo: 'world' = one course per env, picked by its index and the "
         "scenario seed; 'episode' = a new course at every full reset (docs/tracks.md)",
     )
+    courses_at_once: int = spec(
+        1,
+        doc="with seeds or zoo: a BatchedVecEnv splits its worlds into this many processes "
+        "(one SUMO each), each on its own course; 1 = every world on one course",
+        ge=1,
+        le=64,
+    )
     min_length_m: float = spec(400.0, doc="shortest course", unit="m", ge=400, le=1200)
     max_length_m: float = spec(1200.0, doc="longest course", unit="m", ge=400, le=1200)
     min_radius_m: float = spec(15.0, doc="tightest arc at a lane centre", unit="m", ge=15)
