@@ -12,6 +12,7 @@ so `agents.vec_env.BatchedVecEnv` uses it when the scenario's ``[track] generato
 
 from __future__ import annotations
 
+import contextlib
 import copyreg
 import multiprocessing as mp
 import signal
@@ -87,10 +88,8 @@ def _group_main(
     except (EOFError, OSError, KeyboardInterrupt):
         pass
     except Exception:  # the parent raises it with the traceback
-        try:
+        with contextlib.suppress(BrokenPipeError, OSError):
             conn.send(("error", traceback.format_exc()))
-        except (BrokenPipeError, OSError):
-            pass
     finally:
         if core is not None:
             core.close()
@@ -185,10 +184,8 @@ class CourseGroupsCore:
     def close(self) -> None:
         """Stop every group's process (its SUMO closed); safe to call twice."""
         for c in self._conns:
-            try:
+            with contextlib.suppress(BrokenPipeError, OSError):
                 c.send(None)
-            except (BrokenPipeError, OSError):
-                pass
         for p in self._procs:
             p.join(CLOSE_TIMEOUT_S)
             if p.is_alive():
