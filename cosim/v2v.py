@@ -43,7 +43,14 @@ class V2VChannel:
     the length of a message's normalised part (rays + speed); positions travel beside.
     """
 
-    def __init__(self, cfg: V2VConfig, names: tuple[str, ...], n_worlds: int, payload_dim: int):
+    def __init__(
+        self,
+        cfg: V2VConfig,
+        names: tuple[str, ...],
+        n_worlds: int,
+        payload_dim: int,
+        max_latency_steps: int | None = None,
+    ):
         self.cfg = cfg
         self.n_vehicles = len(names)
         self.n_worlds = n_worlds
@@ -54,7 +61,13 @@ class V2VChannel:
         self.receiver = (local[None, :, 1] + offsets).reshape(-1)
         self.link_world = np.repeat(np.arange(n_worlds), len(local))
         n_links = len(self.sender)
-        depth = cfg.latency_steps + 1
+        # impairments per link (one world's links share its draw: `set_world`)
+        self.loss_prob = np.full(n_links, cfg.loss_prob)
+        self.latency_steps = np.full(n_links, cfg.latency_steps, dtype=np.int64)
+        self.range_m = np.full(n_links, cfg.range_m)
+        top = cfg.latency_steps if max_latency_steps is None else max_latency_steps
+        depth = max(top, cfg.latency_steps) + 1
+        self._depth = depth
         self._payload = np.zeros((depth, n_links, payload_dim), dtype=np.float32)
         self._pos = np.zeros((depth, n_links, 2), dtype=np.float64)
         self._ok = np.zeros((depth, n_links), dtype=bool)
@@ -66,6 +79,18 @@ class V2VChannel:
     def n_links(self) -> int:
         """Directed links over all worlds."""
         return len(self.sender)
+
+    def set_world(self, w: int, loss_prob: float, latency_steps: int, range_m: float) -> None:
+        """World w's channel from now on (an episode's draw); latency at most the depth
+        the channel was built for."""
+        if not 0 <= latency_steps < self._depth:
+            raise ValueError(
+                f"latency_steps must be in [0, {self._depth - 1}], got {latency_steps}"
+            )
+        mine = self.link_world == w
+        self.loss_prob[mine] = loss_prob
+        self.latency_steps[mine] = latency_steps
+        self.range_m[mine] = range_m
 
     def reset_worlds(self, worlds: np.ndarray) -> None:
         """Drop the messages in flight of the given worlds (their episode restarts)."""
@@ -86,13 +111,13 @@ class V2VChannel:
         `payload` (N, payload_dim) float32, `positions_m` (N, 2), `active` (N,) bool.
         Returns (receiver, payload, sender position [m], sender) of the arrivals.
         """
-        depth = self.cfg.latency_steps + 1
-        slot = self._step % depth
+        step = self._step
         self._step += 1
-        arrive = (self._step - depth) % depth if self._step >= depth else -1
         n_links = len(self.sender)
-        draws = rng.random(n_links) if self.cfg.loss_prob > 0.0 else _NO_DRAWS
+        lossy = n_links > 0 and bool(self.loss_prob.max() > 0.0)
+        draws = rng.random(n_links) if lossy else _NO_DRAWS
         idx = np.empty(n_links, dtype=np.int64)
+        slot_of = np.empty(n_links, dtype=np.int64)
         n_arrived = _exchange_kernel(
             self.sender,
             self.receiver,
@@ -101,24 +126,24 @@ class V2VChannel:
             positions_m,
             active,
             draws,
-            self.cfg.loss_prob,
-            self.cfg.range_m,
-            slot,
-            arrive,
+            self.loss_prob,
+            self.range_m,
+            self.latency_steps,
+            step,
+            self._depth,
             self._payload,
             self._pos,
             self._ok,
             self.sent,
             self.delivered,
             idx,
+            slot_of,
         )
-        idx = idx[:n_arrived]
-        if arrive < 0:
-            return idx, self._payload[0, idx], self._pos[0, idx], idx
+        idx, slots = idx[:n_arrived], slot_of[:n_arrived]
         return (
             self.receiver[idx],
-            self._payload[arrive, idx],
-            self._pos[arrive, idx],
+            self._payload[slots, idx],
+            self._pos[slots, idx],
             self.sender[idx],
         )
 
@@ -135,42 +160,47 @@ def _exchange_kernel(
     positions: np.ndarray,
     active: np.ndarray,
     draws: np.ndarray,
-    loss_prob: float,
-    range_m: float,
-    slot: int,
-    arrive: int,
+    loss_prob: np.ndarray,
+    range_m: np.ndarray,
+    latency: np.ndarray,
+    step: int,
+    depth: int,
     buf_payload: np.ndarray,
     buf_pos: np.ndarray,
     buf_ok: np.ndarray,
     sent: np.ndarray,
     delivered: np.ndarray,
     out_idx: np.ndarray,
+    out_slot: np.ndarray,
 ) -> int:
-    """Queue this step's messages in `slot`, collect the links arriving from `arrive`."""
-    limited = range_m < np.inf
+    """Queue step `step`'s messages in slot step % depth; collect each link's message
+    sent `latency[k]` steps ago (and the slot it is in)."""
+    slot = step % depth
     for k in range(sender.shape[0]):
         a = sender[k]
         b = receiver[k]
         ok = active[a] and active[b]
         if ok:
             sent[link_world[k]] += 1
-            if loss_prob > 0.0 and draws[k] < loss_prob:
+            if loss_prob[k] > 0.0 and draws[k] < loss_prob[k]:
                 ok = False
-            if ok and limited:
+            if ok and range_m[k] < np.inf:
                 dx = positions[a, 0] - positions[b, 0]
                 dy = positions[a, 1] - positions[b, 1]
-                ok = dx * dx + dy * dy <= range_m * range_m
+                ok = dx * dx + dy * dy <= range_m[k] * range_m[k]
         for j in range(payload.shape[1]):
             buf_payload[slot, k, j] = payload[a, j]
         buf_pos[slot, k, 0] = positions[a, 0]
         buf_pos[slot, k, 1] = positions[a, 1]
         buf_ok[slot, k] = ok
     n = 0
-    if arrive < 0:
-        return 0
     for k in range(sender.shape[0]):
+        if step < latency[k]:
+            continue
+        arrive = (step - latency[k]) % depth
         if buf_ok[arrive, k] and active[receiver[k]]:
             out_idx[n] = k
+            out_slot[n] = arrive
             n += 1
             delivered[link_world[k]] += 1
         buf_ok[arrive, k] = False

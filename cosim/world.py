@@ -40,7 +40,8 @@ from cosim.track import Track, load_track
 from cosim.traffic import TrafficManager
 from cosim.v2v import V2VChannel
 from cosim.vehicle import vehicle_params
-from cosim.world_checks import check_driver_options, check_track_fit, obstacle_slots
+from cosim.world_checks import check_draws, check_driver_options, check_track_fit, obstacle_slots
+from cosim.world_draws import WorldDraw
 from cosim.world_episodes import (  # noqa: F401 (OUT, STATUS_NAMES: part of this module's API)
     FINISHED,
     OUT,
@@ -130,6 +131,7 @@ class WorldBatch(EpisodeMixin):
             if v.driver == AGENT and v.name not in agents:
                 raise ValueError(f"vehicle {v.name!r} has driver 'agent' but no agent controls it")
         check_driver_options(cfg, agents, self.file)
+        check_draws(cfg, agents, self.file)
         self.agent_names = tuple(agents)
         self.agent_slots = np.array([self.names.index(a) for a in agents], dtype=np.int64)
         angles = cfg.sensors.ray_angles_deg or DEFAULT_RAY_ANGLES_DEG
@@ -137,7 +139,10 @@ class WorldBatch(EpisodeMixin):
         self.range_m = cfg.sensors.range_m
         self.layout = ObservationLayout(len(self.ray_angles_rad), cfg.v2v.partner_slots)
         self.geometry = SceneGeometry(self.track, self.B, self.V, self.params)
-        self.v2v = V2VChannel(cfg.v2v, self.names, self.B, self.layout.payload_dim)
+        drawn_latency = cfg.draws.v2v_latency_steps if cfg.draws is not None else None
+        self.v2v = V2VChannel(cfg.v2v, self.names, self.B, self.layout.payload_dim,
+                              None if drawn_latency is None else drawn_latency[1])  # fmt: skip
+        self.world_draws: list[WorldDraw | None] = [None] * self.B  # this episode's [draws]
         self.partners = self._partner_matrix()
         self.sumo = SumoSync(
             cfg.track.net,

@@ -115,6 +115,38 @@ def observation_size(cfg: ScenarioConfig) -> int:
     return ObservationLayout(n_rays, cfg.v2v.partner_slots).dim
 
 
+def check_draws(cfg: ScenarioConfig, agents: Sequence[str], file: str) -> None:
+    """[draws] against the scenario: at most its vehicles, partners that can be built and
+    take the scenario's observation."""
+    d = cfg.draws
+    if d is None:
+        return
+    if d.vehicles is not None and d.vehicles[1] > len(cfg.vehicles):
+        raise ConfigError(file, "[draws].vehicles", f"high {d.vehicles[1]} exceeds the "
+                          f"scenario's {len(cfg.vehicles)} vehicles")  # fmt: skip
+    for i, p in enumerate(d.partners):
+        if p.driver in ("seat", "absent"):
+            continue
+        _check_driver(
+            cfg, p.driver, p.driver_options, file, f"[draws.partners[{i}]].driver_options"
+        )
+
+
+def _check_driver(cfg: ScenarioConfig, name: str, options, file: str, where: str) -> None:
+    """Build driver `name` once: bad options, or a policy of another observation size,
+    fail here."""
+    dim = observation_size(cfg)
+    try:
+        driver = make_driver(name, options)
+    except (ValueError, KeyError, TypeError) as err:
+        msg = err.args[0] if err.args else str(err)
+        raise ConfigError(file, where, str(msg)) from None
+    need = getattr(driver, "observation_size", None)
+    if need is not None and need != dim:
+        raise ConfigError(file, where, f"the {name} driver takes {need} observations, the "
+                          f"scenario gives {dim}")  # fmt: skip
+
+
 def check_driver_options(cfg: ScenarioConfig, agents: Sequence[str], file: str) -> None:
     """Build each driver once so that bad driver_options fail before anything runs; a
     driver with an `observation_size` (a trained policy) must take the scenario's."""

@@ -17,6 +17,7 @@ from cosim import checkpoints, dynamics, rewards
 from cosim.drivers import DriverContext, make_driver
 from cosim.layout import draw_layout, draw_stagger, draw_start
 from cosim.sumo_sync import SumoCars
+from cosim.world_draws import draw_world
 
 RACING, WAITING, FINISHED, OUT = 0, 1, 2, 3  # ordered: status >= FINISHED means done
 STATUS_NAMES = ("racing", "waiting", "finished", "out")
@@ -80,6 +81,9 @@ class EpisodeMixin:
         shared = draw_start(cfg.start, self.rng)
         lead, gap_m = draw_stagger(cfg.start, self.rng)
         self.start_stagger[w] = (lead, gap_m)
+        draw = self.world_draws[w] = draw_world(cfg, self.agent_slots, self.rng)
+        if cfg.draws is not None:
+            self.v2v.set_world(w, *draw.v2v)
         for v, vc in enumerate(cfg.vehicles):
             g = w * self.V + v
             own = draw_start(cfg.start, self.rng)
@@ -87,10 +91,19 @@ class EpisodeMixin:
             s0 = t.start_s_m + vc.start_offset_m + shared.ds_m + ahead
             x, y, yaw = t.pose_on_lane(int(self.lane[g]), s0, own.dd_m)
             self.start_pose[g] = (x, y, yaw + own.dyaw_rad)
+            if not draw.present[v]:
+                self._leave_seat(g)
+                continue
             self.status[g] = RACING
             self._place_at_start(g)
             if vc.name not in self.agent_names:
-                drv = make_driver(vc.driver, vc.driver_options)
+                partner = draw.partners[v]
+                name, options = (
+                    (vc.driver, vc.driver_options)
+                    if partner is None
+                    else (partner.driver, partner.driver_options)
+                )
+                drv = make_driver(name, options)
                 drv.reset(
                     DriverContext(
                         vehicle_name=vc.name,
@@ -99,7 +112,7 @@ class EpisodeMixin:
                         track=t,
                         params=self.params,
                         dt_s=self.dt_s,
-                        options=vc.driver_options,
+                        options=options,
                         seed=int(self.rng.integers(0, 2**31 - 1)),
                         world=w,
                     )
@@ -115,8 +128,22 @@ class EpisodeMixin:
         """Index of the track's s grid nearest to `s_m`."""
         return int(np.clip(np.searchsorted(self.track.s, s_m), 0, len(self.track.s) - 1))
 
+    def _leave_seat(self, g: int) -> None:
+        """Vehicle g sits this episode out (`[draws]`): at its start pose, out of SUMO,
+        seen by no ray, done from the start."""
+        self._set_at_start(g)
+        self.status[g] = OUT
+        self.drivers.pop(g, None)
+        self.sumo.remove_controlled(int(self.world_of[g]), self.names[self.slot_of[g]])
+
     def _place_at_start(self, g: int) -> None:
         """Put vehicle g at rest on its start pose, in SUMO too."""
+        x, y, yaw = self._set_at_start(g)
+        w, v = int(self.world_of[g]), int(self.slot_of[g])
+        self.sumo.add_controlled(w, self.names[v], self.kind[v], x, y, yaw)
+
+    def _set_at_start(self, g: int) -> tuple[float, float, float]:
+        """Vehicle g's state: at rest on its start pose (its pose returned)."""
         x, y, yaw = self.start_pose[g]
         self.state[g] = 0.0
         self.state[g, dynamics.X], self.state[g, dynamics.Y], self.state[g, dynamics.YAW] = (
@@ -127,8 +154,7 @@ class EpisodeMixin:
         self.prev_steer[g] = 0.0
         s, d, idx = self.track.project(np.array([[x, y]]))
         self.s[g], self.d[g], self.hint[g] = s[0], d[0], idx[0]
-        w, v = int(self.world_of[g]), int(self.slot_of[g])
-        self.sumo.add_controlled(w, self.names[v], self.kind[v], x, y, yaw)
+        return float(x), float(y), float(yaw)
 
     def _handle_crashes(self, crash: np.ndarray) -> None:
         """Count crashes; send the vehicle back to its start (or out, with end_on_crash).

@@ -1,0 +1,64 @@
+"""A world's draws at an episode start (`[draws]`): which seats race, who drives the
+partners, the V2V channel. Drawn from the world batch's RNG, nothing drawn for a field
+that is not set (older scenarios keep their seeds)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from cosim.scenario.schema import PartnerDraw, ScenarioConfig
+
+SEAT, ABSENT = "seat", "absent"  # the partner names that are not registered drivers
+
+
+@dataclass(frozen=True)
+class WorldDraw:
+    """One world's episode: who races, the drawn partner of each seat, its V2V channel."""
+
+    present: tuple[bool, ...]  # per vehicle slot
+    partners: tuple[PartnerDraw | None, ...]  # per slot: None = the seat's own driver
+    v2v: tuple[float, int, float]  # loss probability, latency [steps], range [m]
+
+
+def draw_world(
+    cfg: ScenarioConfig, agent_slots: Sequence[int], rng: np.random.Generator
+) -> WorldDraw:
+    """The draws of one world's episode (all seats, their own drivers and the scenario's
+    channel when `cfg.draws` is None)."""
+    n = len(cfg.vehicles)
+    present = [True] * n
+    partners: list[PartnerDraw | None] = [None] * n
+    v2v = cfg.v2v
+    channel = (v2v.loss_prob, v2v.latency_steps, v2v.range_m)
+    d = cfg.draws
+    if d is None:
+        return WorldDraw(tuple(present), tuple(partners), channel)
+    agents = set(int(a) for a in agent_slots)
+    others = [i for i in range(n) if i not in agents]
+    if d.vehicles is not None:
+        lo, hi = d.vehicles
+        count = int(rng.integers(min(lo, n), min(hi, n) + 1))
+        k = max(0, min(len(others), count - len(agents)))
+        keep = set(rng.permutation(others)[:k].tolist()) if others else set()
+        present = [i in agents or i in keep for i in range(n)]
+    if d.partners:
+        weights = np.array([p.weight for p in d.partners])
+        for i in others:
+            if not present[i]:
+                continue
+            pick = d.partners[int(rng.choice(len(weights), p=weights / weights.sum()))]
+            if pick.driver == ABSENT:
+                present[i] = False
+            elif pick.driver != SEAT:
+                partners[i] = pick
+    loss, latency, range_m = channel
+    if d.v2v_loss_prob is not None:
+        loss = float(rng.uniform(*d.v2v_loss_prob))
+    if d.v2v_latency_steps is not None:
+        latency = int(rng.integers(d.v2v_latency_steps[0], d.v2v_latency_steps[1] + 1))
+    if d.v2v_range_m is not None:
+        range_m = float(rng.uniform(*d.v2v_range_m))
+    return WorldDraw(tuple(present), tuple(partners), (loss, latency, range_m))

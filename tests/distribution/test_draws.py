@@ -1,0 +1,132 @@
+"""[draws]: per world and episode, how many vehicles race, who drives the partners (a
+population: the seat's own driver, scripted and human drivers, an empty seat) and the V2V
+channel's loss, latency and range; all from the batch's seeded RNG."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import NO_JITTER, STAGE4, write_scenario
+
+from cosim.errors import ConfigError
+from cosim.scenario.loader import load_scenario
+from cosim.world import OUT, RACING, WorldBatch
+
+FOUR = (
+    NO_JITTER
+    + """
+[obstacles]
+mode = "none"
+[v2v]
+topology = "all"
+[[vehicles]]
+name = "blue"
+lane = "right"
+[[vehicles]]
+name = "red"
+lane = "left"
+[[vehicles]]
+name = "blue2"
+lane = "right"
+start_offset_m = 30.0
+[[vehicles]]
+name = "red2"
+lane = "left"
+start_offset_m = 30.0
+"""
+)
+
+DRAWS = (
+    FOUR
+    + """
+[draws]
+vehicles = [1, 4]
+v2v_loss_prob = [0.0, 0.5]
+v2v_latency_steps = [0, 3]
+v2v_range_m = [20.0, 200.0]
+[[draws.partners]]
+driver = "seat"
+weight = 2.0
+[[draws.partners]]
+driver = "human"
+driver_options = { preset = "beginner", behaviours = ["aggressive"] }
+[[draws.partners]]
+driver = "idle"
+[[draws.partners]]
+driver = "absent"
+"""
+)
+
+
+def _snapshot(world: WorldBatch) -> list:
+    out = []
+    for w in range(world.B):
+        d = world.world_draws[w]
+        kinds = tuple(type(world.drivers[g]).__name__ if g in world.drivers else "-"
+                      for g in range(w * world.V, (w + 1) * world.V))  # fmt: skip
+        out.append((d.present, kinds, d.v2v))
+    return out
+
+
+def test_seats_partners_and_channel_drawn_per_world(tmp_path, closer) -> None:
+    cfg = load_scenario(write_scenario(tmp_path, STAGE4, DRAWS))
+    world = closer(WorldBatch(cfg, 12, agents=("blue",)))
+    world.reset(4)
+    first = _snapshot(world)
+    counts = {sum(p) for p, _, _ in first}
+    assert len(counts) >= 3 and counts <= {1, 2, 3, 4}
+    kinds = {k for _, ks, _ in first for k in ks[1:]}
+    assert {"LaneKeepingDriver", "HumanDriver", "IdleDriver"} <= kinds, kinds
+    for w, (present, ks, (loss, lat, rng_m)) in enumerate(first):
+        assert present[0] and ks[0] == "-"  # the agent always races, driven by the caller
+        for v in range(4):
+            g = w * 4 + v
+            assert world.status[g] == (RACING if present[v] else OUT)
+            assert (world.sumo.vehicle_id(w, world.names[v]) in world.sumo._controlled) == present[
+                v
+            ]
+        assert 0 <= loss <= 0.5 and 0 <= lat <= 3 and 20 <= rng_m <= 200
+        mine = world.v2v.link_world == w
+        assert np.all(world.v2v.latency_steps[mine] == lat)
+        assert np.allclose(world.v2v.loss_prob[mine], loss)
+    for _ in range(30):  # absent seats stay out, the rest drive
+        world.step(np.zeros((12, 1, 2)))
+    world.reset(4)
+    assert _snapshot(world) == first  # the same seed, the same draws
+    world.reset_worlds(list(range(12)))
+    assert _snapshot(world) != first
+
+
+def test_v2v_latency_drawn_per_world_delays_delivery(tmp_path, closer) -> None:
+    """Two worlds with latency 0 and 3 steps: messages arrive at the first exchange in
+    one, three exchanges later in the other."""
+    body = FOUR + "[draws]\nv2v_latency_steps = [0, 3]\n"
+    cfg = load_scenario(write_scenario(tmp_path, STAGE4, body))
+    world = closer(WorldBatch(cfg, 2, agents=()))
+    world.reset(0)
+    world.v2v.set_world(0, 0.0, 0, np.inf)
+    world.v2v.set_world(1, 0.0, 3, np.inf)
+    delivered = []
+    for _ in range(5):
+        world.step()
+        delivered.append(world.v2v.delivered.copy())
+    assert delivered[0][0] == 12 and delivered[0][1] == 0  # 4 cars, 12 directed links
+    assert delivered[2][1] == 0 and delivered[3][1] == 12
+
+
+@pytest.mark.parametrize(
+    ("body", "field"),
+    [
+        ("[draws]\nvehicles = [1, 5]\n", "[draws].vehicles"),
+        ("[draws]\nvehicles = [3, 2]\n", "vehicles"),
+        ("[draws]\nv2v_loss_prob = [0.0, 1.5]\n", "v2v_loss_prob"),
+        ("[draws]\nsurprise = 1\n", "surprise"),
+        ('[[draws.partners]]\ndriver = "human"\ndriver_options = { preset = "x" }\n', "partners"),
+    ],
+)
+def test_bad_draws_are_refused(tmp_path, body, field) -> None:
+    from cosim.world import WorldBatch
+
+    with pytest.raises(ConfigError, match=field.replace("[", "\\[").replace("]", "\\]")):
+        cfg = load_scenario(write_scenario(tmp_path, STAGE4, FOUR + body))
+        WorldBatch(cfg, 1, agents=()).close()
