@@ -99,6 +99,7 @@ def load_scenario(path: str | Path, overrides: Mapping[str, Any] | None = None) 
     from dataclasses import replace
 
     cfg = replace(cfg, vehicles=_resolve_option_paths(cfg, ctx), file=path.resolve())
+    cfg = _resolve_partner_paths(cfg, ctx)
     if cfg.track.generator is None:
         return cfg
     if cfg.track.net is not None or cfg.track.route:
@@ -119,22 +120,41 @@ def _resolve_option_paths(cfg: ScenarioConfig, ctx: Context) -> tuple:
     """Driver options named ``*_path`` (e.g. ``model_path``) are files relative to the
     scenario file that sets them, as every path of a scenario: made absolute here."""
     from dataclasses import replace
+
+    return tuple(
+        replace(v, driver_options=_absolute_paths(v.driver_options, f"vehicles[{i}]", ctx))
+        for i, v in enumerate(cfg.vehicles)
+    )
+
+
+def _absolute_paths(options: Any, where: str, ctx: Context) -> Any:
+    """`options` with every ``*_path`` made absolute (relative to the file that set it)."""
     from types import MappingProxyType
 
-    out = []
-    for i, v in enumerate(cfg.vehicles):
-        opts = dict(v.driver_options)
-        for key, value in opts.items():
-            if key.endswith("_path") and isinstance(value, str) and value and "\0" not in value:
-                try:
-                    p = Path(value).expanduser()
-                except RuntimeError:  # ~user that does not exist: the driver says so
-                    continue
-                if not p.is_absolute():
-                    base = ctx.base_of(f"vehicles[{i}].driver_options.{key}")
-                    opts[key] = str((base / p).resolve())
-        out.append(replace(v, driver_options=MappingProxyType(opts)))
-    return tuple(out)
+    opts = dict(options)
+    for key, value in opts.items():
+        if key.endswith("_path") and isinstance(value, str) and value and "\0" not in value:
+            try:
+                p = Path(value).expanduser()
+            except RuntimeError:  # ~user that does not exist: the driver says so
+                continue
+            if not p.is_absolute():
+                base = ctx.base_of(f"{where}.driver_options.{key}")
+                opts[key] = str((base / p).resolve())
+    return MappingProxyType(opts)
+
+
+def _resolve_partner_paths(cfg: ScenarioConfig, ctx: Context) -> ScenarioConfig:
+    """[[draws.partners]] model paths, as the vehicles' (relative to their file)."""
+    from dataclasses import replace
+
+    if cfg.draws is None or not cfg.draws.partners:
+        return cfg
+    partners = tuple(
+        replace(p, driver_options=_absolute_paths(p.driver_options, f"draws.partners[{i}]", ctx))
+        for i, p in enumerate(cfg.draws.partners)
+    )
+    return replace(cfg, draws=replace(cfg.draws, partners=partners))
 
 
 def _cross_check(cfg: ScenarioConfig, ctx: Context) -> None:

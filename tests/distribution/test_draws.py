@@ -130,3 +130,23 @@ def test_bad_draws_are_refused(tmp_path, body, field) -> None:
     with pytest.raises(ConfigError, match=field.replace("[", "\\[").replace("]", "\\]")):
         cfg = load_scenario(write_scenario(tmp_path, STAGE4, FOUR + body))
         WorldBatch(cfg, 1, agents=()).close()
+
+
+def test_a_frozen_checkpoint_partner_from_a_path(tmp_path, closer) -> None:
+    """A partner member `policy` with a model_path relative to the scenario file: the
+    path is resolved like the vehicles' and the seat is driven by that policy."""
+    import shutil
+
+    from conftest import REPO
+
+    shutil.copy(REPO / "agents" / "models" / "stage1" / "policy.npz", tmp_path / "old.npz")
+    body = (
+        FOUR
+        + '[[draws.partners]]\ndriver = "policy"\ndriver_options = { model_path = "old.npz" }\n'
+    )
+    cfg = load_scenario(write_scenario(tmp_path, STAGE4, body))
+    opts = cfg.draws.partners[0].driver_options
+    assert opts["model_path"] == str((tmp_path / "old.npz").resolve())
+    world = closer(WorldBatch(cfg, 1, agents=("blue",)))
+    world.reset(0)
+    assert {type(world.drivers[g]).__name__ for g in (1, 2, 3)} == {"PolicyDriver"}
