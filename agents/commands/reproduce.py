@@ -28,6 +28,7 @@ from cosim.errors import ConfigError
 REPO = Path(__file__).resolve().parents[2]
 PAPER_MATRIX = REPO / "scenarios" / "matrices" / "paper.toml"
 BEYOND_MATRIX = REPO / "scenarios" / "matrices" / "beyond.toml"
+GENERALISATION_MATRIX = REPO / "scenarios" / "matrices" / "generalisation.toml"
 RESOLVED = "reproduce_matrix.toml"
 # cells that mean nothing without their own models (caring is a training-time reward)
 NEEDS_OWN_MODELS = frozenset({"caring_off"})
@@ -77,6 +78,13 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help="only the paper's experiments, without the beyond-the-paper cells "
         "(scenarios/matrices/beyond.toml: V2V latency x loss sweep, caring off, four AVs, "
         "SUMO traffic), which run by default",
+    )
+    p.add_argument(
+        "--generalisation",
+        action="store_true",
+        help="add scenarios/matrices/generalisation.toml (the shipped models on the track "
+        "zoo's test courses: boxes anywhere, staggered starts, 4 AVs, SUMO traffic, humans) "
+        "and its table",
     )
     p.add_argument(
         "--matrix",
@@ -298,6 +306,8 @@ def reproduce_command(args: argparse.Namespace) -> int:
     files = [Path(m).resolve() for m in args.matrix] if args.matrix else [PAPER_MATRIX]
     if not args.matrix and not args.paper_only:
         files.append(BEYOND_MATRIX)
+    if args.generalisation:
+        files.append(GENERALISATION_MATRIX)
     plan = plan_cells(files, args.races, models)
     out.mkdir(parents=True, exist_ok=True)
     resolved = out / RESOLVED

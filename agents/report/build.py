@@ -21,6 +21,7 @@ from agents.report.conditions import (
     sweep_table,
 )
 from agents.report.figures import summary_figure, sweep_figure
+from agents.report.generalisation import PREFIX, generalisation_labels, generalisation_table
 from agents.report.human_tables import (
     cooperated,
     mixed_significance,
@@ -259,8 +260,7 @@ def _section_beyond(w: _Writer, rs: ResultSet) -> None:
             )
     if not any(rs.has(lb) for lb in rs.cells if lb not in PAPER_LABELS):
         w.text(
-            "*No beyond-the-paper cell evaluated (`coopdrive reproduce` without "
-            "`--paper-only`).*\n"
+            "*No beyond-the-paper cell evaluated (`coopdrive reproduce` without `--paper-only`).*\n"
         )
 
 
@@ -291,9 +291,12 @@ def build_report(rs: ResultSet, out: Path, inp: ReportInputs | None = None) -> P
     _section_mixed(w, rs)
     _section_summary(w, rs)
     _section_training(w, inp)
-    beyond = [lb for lb in rs.labels() if lb not in PAPER_LABELS]
+    beyond = [lb for lb in rs.labels() if lb not in PAPER_LABELS and not lb.startswith(PREFIX)]
     if beyond:
         _section_beyond(w, rs)
+    if generalisation_labels(rs):
+        w.text("## 8. Generalisation (test-set courses)\n")
+        w.table(generalisation_table(rs))
     w.text("## Every condition evaluated\n")
     w.table(summary_table(rs))
     w.text("## Contents\n")

@@ -452,8 +452,7 @@ def test_reproduce_report_only_uses_existing_results(tmp_path: Path) -> None:
     assert "65.0 % [43.3, 81.9] (13/20)" in text and "skipped (--report-only)" in text
     assert (
         "`stage2_no_v2v`: no model no_such_model for blue (drives with its scenario's "
-        "`lane_keeping`)"
-        in text
+        "`lane_keeping`)" in text
     )
     assert "Figure 5 (trajectories): not drawn" in text
     assert (out / "results.jsonl").read_text() == before
@@ -501,3 +500,25 @@ def test_reproduce_tiny_run_writes_the_whole_report(tmp_path: Path) -> None:
     assert n_rows == 5 * 2 + 3 + 3
     assert main(argv) == 0  # resumed: nothing new to race
     assert len((out / "results.jsonl").read_text().splitlines()) == n_rows
+
+
+def test_generalisation_table_and_section(tmp_path: Path) -> None:
+    """gen_* cells: accidents, AV laps finished / crash-free and (with a human) the
+    cooperation, in report.md's own section and not among the beyond-the-paper cells."""
+    from agents.report.generalisation import generalisation_table
+
+    rows = two_av("gen_courses_two_way", 4, 1, 1, 0)
+    rows += [
+        row("gen_humans", i, [rec("red", 70.0, crashes=int(i == 0)), rec("h", 80.0, kind="human")])
+        for i in range(2)
+    ]
+    folder = write_results(tmp_path / "r", rows)
+    rs = load_results(folder)
+    table = generalisation_table(rs)
+    by = {r[0]: r for r in table.rows}
+    assert by["`gen_courses_two_way`"][2].endswith("(1/4)")
+    assert by["`gen_courses_two_way`"][4].endswith("(7/8)")  # one crashed AV lap of 8
+    assert by["`gen_courses_two_way`"][5] == "-"
+    assert by["`gen_humans`"][5].endswith("(1/2)")
+    text = build_report(rs, tmp_path / "out").read_text()
+    assert "## 8. Generalisation" in text and "Beyond the paper" not in text
