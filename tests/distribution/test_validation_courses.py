@@ -89,3 +89,16 @@ def test_shipped_curricula_select_apart_from_the_test_sets() -> None:
         for i, st in enumerate(cur.stages):
             check_selection(load_scenario(st.eval_scenario), str(f), f"[stages[{i}]]")
             check_training_courses(load_scenario(st.scenario), str(f), f"[stages[{i}]]")
+
+
+def test_distribution_scenarios_train_and_select_on_their_own_sets() -> None:
+    """The training distributions draw zoo training courses, their validation twins the
+    validation courses (with validation box layouts)."""
+    for stem in ("dist_stage1", "dist_pairs"):
+        train = load_scenario(REPO / "scenarios" / "training" / f"{stem}_train.toml")
+        val = load_scenario(REPO / "scenarios" / "validation" / f"{stem}_val.toml")
+        check_training_courses(train, "c.toml", "f")
+        check_selection(val, "c.toml", "f")
+        assert zoo_sets_drawn(train.track.generator) == {"train"}
+        assert zoo_sets_drawn(val.track.generator) == {"validation"}
+        assert train.obstacles.layout_set == "train" and val.obstacles.layout_set == "validation"
