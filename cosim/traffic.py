@@ -9,6 +9,7 @@ SUMO's car-following models drive them, and they react to the AVs (which are in 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -62,16 +63,21 @@ class TrafficManager:
         self._ids = [set() for _ in range(self.n_worlds)]
         self._serial = 0  # a fresh SUMO: ids start again, so a seeded run repeats exactly
 
-    def reset_world(self, w: int, present: set[str], rng: np.random.Generator | None = None) -> int:
-        """Remove world w's cars (those still in SUMO: `present`), re-arm its cars and
-        spread its [traffic.scatter] cars (drawn from `rng`); the number spread."""
+    def reset_world(self, w: int, present: set[str]) -> None:
+        """Remove world w's cars (those still in SUMO: `present`) and re-arm its cars."""
         for vid in self._ids[w] & present:
             self.sumo.bridge.remove(vid)
         self._ids[w] = set()
         self._pending[w] = list(range(len(self.cfg.cars)))
-        if self.cfg.scatter is None or rng is None:
+
+    def scatter_world(
+        self, w: int, rng: np.random.Generator, boxes: Sequence[tuple[int, float]] = ()
+    ) -> int:
+        """Spread world w's [traffic.scatter] cars (drawn from `rng`), none within
+        `BOX_CLEARANCE_M` of a box (lane, s) of its lane; the number spread."""
+        if self.cfg.scatter is None:
             return 0
-        spots = scatter_spots(self.cfg.scatter, self.track, rng)
+        spots = scatter_spots(self.cfg.scatter, self.track, rng, boxes)
         for k, (lane, s_m) in enumerate(spots):
             self._insert_at(w, f"scatter{k}_", self.cfg.scatter.vtype, lane, s_m,
                             self.cfg.scatter.speed_mps)  # fmt: skip
@@ -159,17 +165,30 @@ class TrafficManager:
                 self.sumo.bridge.add_stop(vid, s_edge, s_pos, s_lane, car.stop_duration_s)
 
 
+BOX_CLEARANCE_M = 15.0  # [m] no scattered car this close to a box of its lane (SUMO
+# would insert it into the stopped box vehicle and remove both)
+
+
 def scatter_spots(
-    cfg: TrafficScatterConfig, track: Track, rng: np.random.Generator
+    cfg: TrafficScatterConfig,
+    track: Track,
+    rng: np.random.Generator,
+    boxes: Sequence[tuple[int, float]] = (),
 ) -> list[tuple[int, float]]:
     """(lane, arc length [m]) of one world's scattered cars: a count drawn from
     cfg.count, each on its own slot of a min_gap_m grid per lane (so no two cars of a lane
-    are closer), from clear_of_start_m past the start line to 5 m before the route end."""
+    are closer), from clear_of_start_m past the start line to 5 m before the route end,
+    none within BOX_CLEARANCE_M of a box (lane, s) of its lane."""
     lo, hi = cfg.count
     n = int(rng.integers(lo, hi + 1))
     first = track.start_s_m + cfg.clear_of_start_m
     grid = np.arange(first, track.length_m - 5.0, cfg.min_gap_m)
-    slots = [(lane, float(s)) for lane in (0, 1) for s in grid]
+    slots = [
+        (lane, float(s))
+        for lane in (0, 1)
+        for s in grid
+        if all(bl != lane or abs(bs - s) > BOX_CLEARANCE_M for bl, bs in boxes)
+    ]
     if n == 0 or not slots:
         return []
     pick = rng.choice(len(slots), size=min(n, len(slots)), replace=False)

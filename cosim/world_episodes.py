@@ -63,7 +63,7 @@ class EpisodeMixin:
         self.episode[w] += 1
         self.steps[w] = 0
         if self.traffic.active:
-            self.traffic.reset_world(w, set(self.geometry.sumo_cars.ids), self.rng)
+            self.traffic.reset_world(w, set(self.geometry.sumo_cars.ids))
         layout = draw_layout(cfg.obstacles, self.rng, self.file, self.obstacle_slots)
         self.layouts[w] = layout
         boxes = np.zeros((len(layout), 5))
@@ -78,6 +78,8 @@ class EpisodeMixin:
         self._pending_obstacle_readback[w] = len(boxes) > 0
         self._any_pending_readback = bool(self._pending_obstacle_readback.any())
         self.geometry.set_obstacles(w, boxes)
+        if self.traffic.active:
+            self.traffic.scatter_world(w, self.rng, [(b.lane, b.s_m) for b in layout])
         shared = draw_start(cfg.start, self.rng)
         lead, gap_m = draw_stagger(cfg.start, self.rng)
         self.start_stagger[w] = (lead, gap_m)

@@ -65,3 +65,18 @@ def test_scatter_needs_a_known_type_and_an_ordered_range(tmp_path) -> None:
     bad = write_scenario(tmp_path, STAGE1, SCATTER.replace("[0, 20]", "[20, 5]"), "b.toml")
     with pytest.raises(ConfigError, match="count"):
         load_scenario(bad)
+
+
+def test_no_scattered_car_next_to_a_box(tmp_path) -> None:
+    """SUMO would insert a car into a stopped box vehicle and remove both: every spot
+    keeps BOX_CLEARANCE_M from the boxes of its lane."""
+    from cosim.track import load_track
+    from cosim.traffic import BOX_CLEARANCE_M, scatter_spots
+
+    cfg = load_scenario(write_scenario(tmp_path, STAGE1, SCATTER.replace("[0, 20]", "[200, 200]")))
+    t = load_track(cfg.track.net, cfg.track.route)
+    boxes = [(0, 120.0), (1, 300.0)]
+    spots = scatter_spots(cfg.traffic.scatter, t, np.random.default_rng(0), boxes)
+    assert len(spots) > 20
+    for lane, s in spots:
+        assert all(bl != lane or abs(bs - s) > BOX_CLEARANCE_M for bl, bs in boxes)
