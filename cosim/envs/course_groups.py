@@ -61,6 +61,42 @@ def group_seed(seed: int | None, group: int) -> int | None:
     return int(np.random.SeedSequence([int(seed), group]).generate_state(1)[0] % (2**31 - 1))
 
 
+class _Group:
+    """One group's `BatchedCore`, moved to a new course after `every` ended episodes
+    (``redraw_every_episodes``; 0 = never): the running episodes are cut (done, truncated,
+    with their terminal observation and statistics) and the group fully reset."""
+
+    def __init__(self, core: Any, index: int, every: int):
+        self.core, self.index, self.every = core, index, every
+        self.seed: int | None = None
+        self.ended = 0
+        self.redraws = 0
+
+    def reset(self, seed: int | None) -> np.ndarray:
+        self.seed, self.ended, self.redraws = seed, 0, 0
+        return self.core.reset(seed)
+
+    def step(self, actions: np.ndarray) -> tuple:
+        obs, rew, done, infos = self.core.step(actions)
+        self.ended += int(done.sum())
+        if not self.every or self.ended < self.every:
+            return obs, rew, done, infos
+        from cosim.envs.common import vehicle_info
+
+        core = self.core
+        for w in np.flatnonzero(~done):
+            info = vehicle_info(core.world, int(w), core.slot)
+            info["terminal_observation"] = obs[w].copy()
+            info["TimeLimit.truncated"] = True
+            info["episode"] = {"r": float(core._ep_return[w]), "l": int(core._ep_len[w])}
+            infos[w] = info
+        self.ended, self.redraws = 0, self.redraws + 1
+        base = 0 if self.seed is None else self.seed
+        seed = int(np.random.SeedSequence([base, self.index, self.redraws]).generate_state(1)[0])
+        obs = core.reset(seed % (2**31 - 1))
+        return obs, rew, np.ones_like(done), infos
+
+
 def _group_main(
     conn: Connection, cfg: ScenarioConfig, n_worlds: int, trainee: str, course_index: int
 ) -> None:
@@ -72,6 +108,9 @@ def _group_main(
     core = None
     try:
         core = BatchedCore(cfg, n_worlds, trainee, course_index=course_index)
+        gen = cfg.track.generator
+        every = gen.redraw_every_episodes if gen is not None and gen.draw == "episode" else 0
+        group = _Group(core, course_index, every)
         conn.send(("ok", (core.observation_space, core.action_space)))
         while True:
             msg = conn.recv()
@@ -79,9 +118,9 @@ def _group_main(
                 break
             cmd, arg = msg
             if cmd == "reset":
-                out: Any = core.reset(arg)
+                out: Any = group.reset(arg)
             elif cmd == "step":
-                out = core.step(arg)
+                out = group.step(arg)
             else:  # "course": the network the group drives now
                 out = str(core.cfg.track.net)
             conn.send(("ok", out))

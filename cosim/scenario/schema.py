@@ -50,6 +50,14 @@ class CourseGeneratorConfig:
         ge=1,
         le=64,
     )
+    redraw_every_episodes: int = spec(
+        0,
+        doc="with courses_at_once > 1 and draw = 'episode': a group of worlds moves to a new "
+        "course after this many of its episodes end (its running episodes are cut as by a "
+        "time limit); 0 = only at full resets",
+        ge=0,
+        le=100000,
+    )
     min_length_m: float = spec(400.0, doc="shortest course", unit="m", ge=400, le=1200)
     max_length_m: float = spec(1200.0, doc="longest course", unit="m", ge=400, le=1200)
     min_radius_m: float = spec(15.0, doc="tightest arc at a lane centre", unit="m", ge=15)

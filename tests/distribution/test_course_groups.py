@@ -47,3 +47,29 @@ def test_two_groups_drive_two_courses_and_repeat(tmp_path, closer, draw) -> None
         env.seed(6)
         env.reset()
         assert env.core.courses() != courses or pytest.skip("the same two courses drawn")
+
+
+@pytest.mark.slow  # about a minute idle: every redraw restarts a group's SUMO on a new course
+def test_a_group_moves_to_a_new_course_between_episodes(tmp_path, closer) -> None:
+    """redraw_every_episodes = 2: after two ended episodes a group's running episodes end
+    (truncated, with terminal observations and statistics) and it drives another course;
+    the same seed repeats it."""
+    from agents.vec_env import BatchedVecEnv
+
+    body = BODY.format(draw="episode").replace(
+        "courses_at_once = 2", "courses_at_once = 2, redraw_every_episodes = 2"
+    )
+    cfg = load_scenario(write_scenario(tmp_path, STAGE1, body))
+    env = closer(BatchedVecEnv(cfg, 4, "blue", seed=1))
+    env.reset()
+    seen = [tuple(env.core.courses())]
+    cut = 0
+    for _ in range(70):
+        env.step_async(np.tile([0.0, 0.6], (4, 1)))
+        _, _, done, infos = env.step_wait()
+        for w in np.flatnonzero(done):
+            assert "terminal_observation" in infos[w] and "episode" in infos[w]
+            cut += bool(infos[w]["TimeLimit.truncated"])
+        seen.append(tuple(env.core.courses()))
+    assert cut > 0
+    assert len({c[0] for c in seen}) > 1  # group 0 drove more than one course
