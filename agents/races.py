@@ -19,10 +19,10 @@ from types import MappingProxyType
 
 import numpy as np
 
-from cosim import dynamics
+from cosim.vehicle import dynamics
 from cosim.scenario.schema import ScenarioConfig
-from cosim.sumo_outputs import output_args
-from cosim.world import FINISHED, STATUS_NAMES, WorldBatch
+from cosim.sumo.outputs import output_args
+from cosim.world.batch import FINISHED, STATUS_NAMES, WorldBatch
 
 
 @dataclass(frozen=True)
@@ -214,7 +214,7 @@ def with_participant(cfg: ScenarioConfig, number: int, preset: str) -> ScenarioC
 
 def on_drawn_course(world: WorldBatch, cfg: ScenarioConfig, seed: int, gui: bool) -> WorldBatch:
     """With ``[track] generator`` ``draw = "episode"``: the world on race `seed`'s course."""
-    from cosim.courses import episode_course_seed, is_distribution, with_course
+    from cosim.scene.courses import episode_course_seed, is_distribution, with_course
 
     g = cfg.track.generator
     if not is_distribution(cfg) or g is None or g.draw != "episode":
@@ -245,7 +245,7 @@ def run_races(
 
     Without a population: `laps` races. With one: `laps` races per participant, race
     numbers running on across participants. `fcd_dir` gets SUMO's --fcd-output per race,
-    `outputs_dir` the scenario's ``[sumo] outputs`` (`cosim.sumo_outputs`).
+    `outputs_dir` the scenario's ``[sumo] outputs`` (`cosim.sumo.outputs`).
     `on_step(world)` is called after every step of every race (see `run_race`). Races
     numbered in `skip` (0-based) are not run (already done: every race restarts SUMO
     from its own seed, so the others come out the same). `keep = False`: the results

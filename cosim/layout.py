@@ -11,7 +11,7 @@ a 1 m grid so that layouts can be compared exactly. Three disjoint sets, by cons
   or a validation layout, so training never sees either.
 
 With ``placement = "course"`` the positions come from `Slots` (the course between the
-start area and the finish, less the junctions of each lane; see `cosim.obstacle_slots`),
+start area and the finish, less the junctions of each lane; see `cosim.world.obstacle_slots`),
 so every drawn box can be put on a SUMO edge.
 """
 

@@ -14,8 +14,8 @@ from collections.abc import Sequence
 import numpy as np
 
 from cosim.scenario.schema import TrafficConfig, TrafficScatterConfig
-from cosim.sumo_sync import SumoSync
-from cosim.track import Track
+from cosim.sumo.sync import SumoSync
+from cosim.scene.track import Track
 
 LANES = {"right": 0, "left": 1}
 

@@ -26,23 +26,25 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cosim import dynamics, rewards, scoring
-from cosim.actions import clip_finite
+from cosim import rewards, scoring
+
+from cosim.vehicle import dynamics
+from cosim.vehicle.actions import clip_finite
 from cosim.drivers import AGENT, Driver, act_all
 from cosim.errors import ConfigError, NetworkError
 from cosim.observation import ObservationLayout, build_observations, fill_own_payload
 from cosim.scenario.schema import ScenarioConfig
-from cosim.sensors import DEFAULT_RAY_ANGLES_DEG
-from cosim.sumo_outputs import sumo_option_args
-from cosim.sumo_sync import SumoSync
-from cosim.sumo_types import validate_network
-from cosim.track import Track, load_track
-from cosim.traffic import TrafficManager
+from cosim.scene.rays import DEFAULT_RAY_ANGLES_DEG
+from cosim.sumo.outputs import sumo_option_args
+from cosim.sumo.sync import SumoSync
+from cosim.sumo.types import validate_network
+from cosim.scene.track import Track, load_track
+from cosim.sumo.traffic import TrafficManager
 from cosim.v2v import V2VChannel
-from cosim.vehicle import vehicle_params
-from cosim.world_checks import check_draws, check_driver_options, check_track_fit, obstacle_slots
+from cosim.vehicle.params import vehicle_params
+from cosim.world.checks import check_draws, check_driver_options, check_track_fit, obstacle_slots
 from cosim.world_draws import WorldDraw
-from cosim.world_episodes import (  # noqa: F401 (OUT, STATUS_NAMES: part of this module's API)
+from cosim.world.episodes import (  # noqa: F401 (OUT, STATUS_NAMES: part of this module's API)
     FINISHED,
     OUT,
     RACING,
@@ -50,8 +52,8 @@ from cosim.world_episodes import (  # noqa: F401 (OUT, STATUS_NAMES: part of thi
     WAITING,
     EpisodeMixin,
 )
-from cosim.world_geometry import SceneGeometry
-from cosim.world_views import build_views
+from cosim.scene.shapes import SceneGeometry
+from cosim.world.views import build_views
 
 LANE_FLAG = {"right": 0, "left": 1}
 

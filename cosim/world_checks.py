@@ -11,14 +11,14 @@ from collections.abc import Sequence
 import numpy as np
 
 from cosim.drivers import make_driver
-from cosim.dynamics import VehicleParams
+from cosim.vehicle.dynamics import VehicleParams
 from cosim.errors import ConfigError
-from cosim.layout import Slots, draw_layout
+from cosim.world.layout import Slots, draw_layout
 from cosim.observation import ObservationLayout
 from cosim.scenario.schema import ScenarioConfig
-from cosim.sensors import DEFAULT_RAY_ANGLES_DEG
-from cosim.track import Track
-from cosim.track_report import drivability_problem
+from cosim.scene.rays import DEFAULT_RAY_ANGLES_DEG
+from cosim.scene.track import Track
+from cosim.scene.track_report import drivability_problem
 
 
 def _clear_of_starts_m(c: ScenarioConfig, t: Track, params: VehicleParams) -> float:
@@ -33,7 +33,7 @@ def obstacle_slots(c: ScenarioConfig, t: Track, params: VehicleParams) -> Slots 
     """Open box positions for ``placement = "course"`` (None for the other placements)."""
     if c.obstacles.mode != "random" or c.obstacles.placement != "course":
         return None
-    from cosim.obstacle_slots import course_slots
+    from cosim.world.obstacle_slots import course_slots
 
     lo = _clear_of_starts_m(c, t, params)
     hi = t.finish_s_m - c.obstacles.length_m / 2 - 5.0

@@ -1,6 +1,6 @@
 """Episodes of a world batch: full and per-world resets, start poses, crashes, respawns.
 
-`EpisodeMixin` is a part of `cosim.world.WorldBatch` (which owns every array named
+`EpisodeMixin` is a part of `cosim.world.batch.WorldBatch` (which owns every array named
 here); it holds what happens at the edges of an episode so that `world.py` keeps the
 step pipeline. A crashed vehicle goes back to its start pose, or out of the episode with
 ``end_on_crash``; one whose start spot is occupied waits out of SUMO until it is free.
@@ -13,10 +13,12 @@ from typing import Any
 
 import numpy as np
 
-from cosim import checkpoints, dynamics, rewards
+from cosim import checkpoints, rewards
+
+from cosim.vehicle import dynamics
 from cosim.drivers import DriverContext, make_driver
-from cosim.layout import draw_layout, draw_stagger, draw_start
-from cosim.sumo_sync import SumoCars
+from cosim.world.layout import draw_layout, draw_stagger, draw_start
+from cosim.sumo.sync import SumoCars
 from cosim.world_draws import draw_world
 
 RACING, WAITING, FINISHED, OUT = 0, 1, 2, 3  # ordered: status >= FINISHED means done
@@ -24,7 +26,7 @@ STATUS_NAMES = ("racing", "waiting", "finished", "out")
 
 
 class EpisodeMixin:
-    """Resets and respawns of `cosim.world.WorldBatch` (see the module docstring)."""
+    """Resets and respawns of `cosim.world.batch.WorldBatch` (see the module docstring)."""
 
     # set by WorldBatch.__init__ (declared for readers and type checkers)
     cfg: Any

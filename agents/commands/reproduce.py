@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from agents.commands.limits import MAX_LAPS, MAX_WORKERS, check_range
+from agents.runs.limits import MAX_LAPS, MAX_WORKERS, check_range
 from cosim.errors import ConfigError
 
 REPO = Path(__file__).resolve().parents[2]
@@ -177,7 +177,7 @@ def _resolve_models(
 
 def plan_cells(files: list[Path], races: int | None, models: dict[str, Path]) -> Plan:
     """Resolve the cells of the matrix files (see the module docstring)."""
-    from agents.races import participants
+    from agents.runs.races import participants
     from cosim.scenario.loader import load_scenario
 
     plan = Plan()
@@ -283,7 +283,7 @@ def reproduce_command(args: argparse.Namespace) -> int:
     from agents.report.build import ReportInputs, build_report
     from agents.report.figures import figure5
     from agents.report.training_plots import stage_folders, training_figure
-    from agents.results_io import atomic_write_text
+    from agents.runs.results_io import atomic_write_text
 
     if args.races is not None and args.races < 1:
         raise ConfigError("command line", "--races", f"must be at least 1, got {args.races}")
@@ -296,7 +296,7 @@ def reproduce_command(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise ConfigError("command line", "--out", f"{out} exists and is not a folder")
-    from agents.run_store import check_out_folder
+    from agents.runs.store import check_out_folder
 
     check_out_folder(out)
     models = parse_models(args.models)

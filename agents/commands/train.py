@@ -126,7 +126,7 @@ def train_command(args: argparse.Namespace) -> int:
             else:
                 check_training_courses(sc, str(args.curriculum), f"[stages[{i}]].scenario")
     out = Path(args.out) if args.out else Path("runs") / "train" / cfg.name
-    from agents.run_store import check_out_folder
+    from agents.runs.store import check_out_folder
 
     check_out_folder(out)
     if args.stage > 1:

@@ -3,7 +3,7 @@
 A worker keeps the `WorldBatch` (and its SUMO) of the cell it last raced, so a run of
 races of one cell starts SUMO once; libsumo allows one simulation per process, so a
 new cell closes the old world first. A race's seed comes from its identity alone
-(`agents.races.race_seeds(seed, races)[race]`), so its result does not depend on which
+(`agents.runs.races.race_seeds(seed, races)[race]`), so its result does not depend on which
 worker runs it or in which order.
 
 Test-only fault injection: ``COOPDRIVE_TEST_CRASH_RACE=<label>:<race>[:always][,...]``
@@ -34,7 +34,7 @@ _WORLD: dict[str, Any] = {"id": None, "world": None}  # the world this process k
 
 def cell_config(cell: Cell, participant: int = 0) -> ScenarioConfig:
     """The cell's scenario with its models (and participant `participant`, if > 0)."""
-    from agents.races import with_participant
+    from agents.runs.races import with_participant
     from agents.training.evaluation import with_policies
 
     cfg = load_scenario(cell.scenario, overrides=cell.scenario_overrides())
@@ -46,14 +46,14 @@ def cell_config(cell: Cell, participant: int = 0) -> ScenarioConfig:
 
 @lru_cache(maxsize=64)
 def _seeds(seed: int, n: int) -> tuple[int, ...]:
-    from agents.races import race_seeds
+    from agents.runs.races import race_seeds
 
     return tuple(race_seeds(seed, n))
 
 
 def race_plan(cell: Cell, seed: int, race: int) -> tuple[int, str, int]:
     """(participant number or 0, preset or "", race seed) of race `race` of run `seed`:
-    the numbering and seeds of `coopdrive run` (`agents.races.run_races`)."""
+    the numbering and seeds of `coopdrive run` (`agents.runs.races.run_races`)."""
     if not 0 <= race < cell.races_per_seed:
         raise ValueError(f"race must be in [0, {cell.races_per_seed}), got {race}")
     race_seed = _seeds(seed, cell.races_per_seed)[race]
@@ -64,11 +64,11 @@ def race_plan(cell: Cell, seed: int, race: int) -> tuple[int, str, int]:
 
 
 def race_metrics(result: Any) -> dict[str, Any]:
-    """Per-race safety metrics between the controlled vehicles, from `agents.metrics`:
+    """Per-race safety metrics between the controlled vehicles, from `agents.runs.metrics`:
     ``close_calls`` (episodes of time-to-collision < 1.5 s, summed over vehicle pairs) and
     ``min_ttc_s`` (the least TTC [s] over pairs; null if no pair ever was on a collision
-    course). Uses `agents.metrics.race_metrics(result)` if it exists, else its
-    `pair_safety`; {} without `agents.metrics`."""
+    course). Uses `agents.runs.metrics.race_metrics(result)` if it exists, else its
+    `pair_safety`; {} without `agents.runs.metrics`."""
     try:
         from agents import metrics
     except ImportError:
@@ -115,7 +115,7 @@ def _maybe_crash(cell: Cell, seed: int, race: int, out_dir: str | None) -> None:
 
 
 def _world_for(cell: Cell, participant: int) -> Any:
-    from cosim.world import WorldBatch
+    from cosim.world.batch import WorldBatch
 
     wanted = (cell.key, participant)
     if _WORLD["id"] != wanted:
@@ -134,7 +134,7 @@ def close_world() -> None:
 
 def run_task(cell: Cell, seed: int, race: int, worker: int, out_dir: str | None) -> dict:
     """Run race `race` of run `seed` of `cell` here; its results row (status ok)."""
-    from agents.races import on_drawn_course, run_race
+    from agents.runs.races import on_drawn_course, run_race
 
     _maybe_crash(cell, seed, race, out_dir)
     number, preset, race_seed = race_plan(cell, seed, race)

@@ -30,7 +30,7 @@ from agents.report.human_tables import (
     solo_human_tables,
 )
 from agents.report.tables import Table, lap_table, stage_table
-from agents.results_io import atomic_write_text
+from agents.runs.results_io import atomic_write_text
 
 PAPER_LABELS = (
     "stage1_blue_solo",

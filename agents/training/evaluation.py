@@ -48,7 +48,7 @@ def check_selection(cfg: ScenarioConfig, file: str, field: str) -> None:
     random layouts must come from the validation set (fixed or no boxes are allowed) and
     generated courses from the track zoo's validation set only (never a test or a
     training course)."""
-    from cosim.courses import zoo_sets_drawn
+    from cosim.scene.courses import zoo_sets_drawn
     from cosim.errors import ConfigError
 
     gen = cfg.track.generator
@@ -74,7 +74,7 @@ def check_selection(cfg: ScenarioConfig, file: str, field: str) -> None:
 def check_training_courses(cfg: ScenarioConfig, file: str, field: str) -> None:
     """ConfigError if a training scenario may drive a validation or a test course of the
     track zoo (they are kept for selection and evaluation)."""
-    from cosim.courses import zoo_sets_drawn
+    from cosim.scene.courses import zoo_sets_drawn
     from cosim.errors import ConfigError
 
     gen = cfg.track.generator
@@ -92,7 +92,7 @@ def evaluate_policies(
     scenario: str, policies: dict[str, str], trainee: str, laps: int, seed: int
 ) -> dict[str, Any]:
     """Races of `scenario` with these policies; the trainee's crash-free share and more."""
-    from agents.races import run_races
+    from agents.runs.races import run_races
     from cosim.scenario.loader import load_scenario
 
     cfg = with_policies(load_scenario(scenario), {k: Path(v) for k, v in policies.items()})

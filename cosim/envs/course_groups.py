@@ -6,7 +6,7 @@ into G groups, each a `BatchedCore` in its own (spawned) process with its own SU
 course of its group index (``draw = "world"``) or on one drawn from the group's reset
 seed (``draw = "episode"``: a new course per group at every full reset). It has the
 `BatchedCore` interface (reset / step / close, arrays in and out, worlds in group order),
-so `agents.vec_env.BatchedVecEnv` uses it when the scenario's ``[track] generator`` sets
+so `agents.training.vec_env.BatchedVecEnv` uses it when the scenario's ``[track] generator`` sets
 ``courses_at_once`` > 1. Group g's seeds are derived from (seed, g), so a run repeats.
 """
 

@@ -111,7 +111,7 @@ def load_scenario(path: str | Path, overrides: Mapping[str, Any] | None = None) 
         if rank.get(net_file, len(chain)) > rank.get(gen_file, len(chain)):
             return replace(cfg, track=replace(cfg.track, generator=None))
         cfg = replace(cfg, track=replace(cfg.track, net=None, route=()))
-    from cosim.courses import resolve_generator
+    from cosim.scene.courses import resolve_generator
 
     return resolve_generator(cfg)
 

@@ -28,7 +28,7 @@ def _run(env, steps: int) -> tuple[np.ndarray, list]:
 
 @pytest.mark.parametrize("draw", ["world", pytest.param("episode", marks=pytest.mark.slow)])
 def test_two_groups_drive_two_courses_and_repeat(tmp_path, closer, draw) -> None:
-    from agents.vec_env import BatchedVecEnv
+    from agents.training.vec_env import BatchedVecEnv
     from cosim.envs.course_groups import CourseGroupsCore
 
     cfg = load_scenario(write_scenario(tmp_path, STAGE1, BODY.format(draw=draw)))
@@ -54,7 +54,7 @@ def test_a_group_moves_to_a_new_course_between_episodes(tmp_path, closer) -> Non
     """redraw_every_episodes = 2: after two ended episodes a group's running episodes end
     (truncated, with terminal observations and statistics) and it drives another course;
     the same seed repeats it."""
-    from agents.vec_env import BatchedVecEnv
+    from agents.training.vec_env import BatchedVecEnv
 
     body = BODY.format(draw="episode").replace(
         "courses_at_once = 2", "courses_at_once = 2, redraw_every_episodes = 2"

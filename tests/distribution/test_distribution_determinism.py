@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 from conftest import STAGE4, write_scenario
 
-from agents.races import run_races
+from agents.runs.races import run_races
 from cosim.scenario.loader import load_scenario
 
 BODY = """

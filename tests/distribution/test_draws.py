@@ -10,7 +10,7 @@ from conftest import NO_JITTER, STAGE4, write_scenario
 
 from cosim.errors import ConfigError
 from cosim.scenario.loader import load_scenario
-from cosim.world import OUT, RACING, WorldBatch
+from cosim.world.batch import OUT, RACING, WorldBatch
 
 FOUR = (
     NO_JITTER
@@ -125,7 +125,7 @@ def test_v2v_latency_drawn_per_world_delays_delivery(tmp_path, closer) -> None:
     ],
 )
 def test_bad_draws_are_refused(tmp_path, body, field) -> None:
-    from cosim.world import WorldBatch
+    from cosim.world.batch import WorldBatch
 
     with pytest.raises(ConfigError, match=field.replace("[", "\\[").replace("]", "\\]")):
         cfg = load_scenario(write_scenario(tmp_path, STAGE4, FOUR + body))

@@ -9,7 +9,7 @@ from conftest import NO_JITTER, STAGE4, write_scenario
 
 from cosim.errors import ConfigError
 from cosim.scenario.loader import load_scenario
-from cosim.world import WorldBatch
+from cosim.world.batch import WorldBatch
 
 STAGGER = NO_JITTER + "stagger_m = [5.0, 30.0]\nabreast_prob = 0.25\n[obstacles]\nmode='none'\n"
 

@@ -9,7 +9,7 @@ from conftest import NO_JITTER, STAGE1, write_scenario
 
 from cosim.errors import ConfigError
 from cosim.scenario.loader import load_scenario
-from cosim.world import WorldBatch
+from cosim.world.batch import WorldBatch
 
 SCATTER = (
     NO_JITTER
@@ -70,8 +70,8 @@ def test_scatter_needs_a_known_type_and_an_ordered_range(tmp_path) -> None:
 def test_no_scattered_car_next_to_a_box(tmp_path) -> None:
     """SUMO would insert a car into a stopped box vehicle and remove both: every spot
     keeps BOX_CLEARANCE_M from the boxes of its lane."""
-    from cosim.track import load_track
-    from cosim.traffic import BOX_CLEARANCE_M, scatter_spots
+    from cosim.scene.track import load_track
+    from cosim.sumo.traffic import BOX_CLEARANCE_M, scatter_spots
 
     cfg = load_scenario(write_scenario(tmp_path, STAGE1, SCATTER.replace("[0, 20]", "[200, 200]")))
     t = load_track(cfg.track.net, cfg.track.route)

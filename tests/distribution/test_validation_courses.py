@@ -9,7 +9,7 @@ import pytest
 from conftest import REPO
 
 from agents.training.evaluation import check_selection, check_training_courses
-from cosim.courses import zoo_sets_drawn
+from cosim.scene.courses import zoo_sets_drawn
 from cosim.errors import ConfigError
 from cosim.scenario.loader import load_scenario
 from cosim.scenario.schema import CourseGeneratorConfig
