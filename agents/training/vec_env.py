@@ -19,6 +19,8 @@ import numpy as np
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices
 
 from cosim.envs.batched import BatchedCore
+from cosim.envs.common import as_config
+from cosim.envs.course_groups import CourseGroupsCore
 from cosim.scenario.schema import ScenarioConfig
 
 
@@ -32,8 +34,18 @@ class BatchedVecEnv(VecEnv):
         n_worlds: int,
         trainee: str | Sequence[str],
         seed: int = 0,
+        *,
+        course_index: int = 0,
     ):
-        self.core = BatchedCore(scenario, n_worlds, trainee)
+        cfg = as_config(scenario)
+        gen = cfg.track.generator
+        groups = min(n_worlds, gen.courses_at_once) if gen is not None and gen.seed is None else 1
+        if groups > 1:  # worlds on several courses at once: one process (SUMO) per course
+            self.core: Any = CourseGroupsCore(
+                cfg, n_worlds, trainee, groups=groups, course_index=course_index
+            )
+        else:
+            self.core = BatchedCore(cfg, n_worlds, trainee, course_index=course_index)
         super().__init__(
             self.core.n_entries, self.core.observation_space, self.core.action_space
         )

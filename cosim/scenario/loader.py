@@ -40,11 +40,17 @@ def _mark(value: Any, dotted: str, origins: dict[str, str], shown: str) -> None:
             _mark(v, f"{dotted}.{k}", origins, shown)
 
 
-def _load_raw(path: Path, shown: str, depth: int, origins: dict[str, str]) -> dict[str, Any]:
+def _load_raw(
+    path: Path, shown: str, depth: int, origins: dict[str, str], chain: list[str] | None = None
+) -> dict[str, Any]:
+    """The merged table of `path` and the files it extends; `chain` gets the file names,
+    the base first."""
+    chain = [] if chain is None else chain
     data = read_toml(path, shown)
     parent = data.pop("extends", None)
     if parent is None:
         _mark_all(data, origins, shown)
+        chain.append(shown)
         return data
     if not isinstance(parent, str) or not parent or len(parent) > 4096 or "\0" in parent:
         raise ConfigError(shown, "extends", f"must be a file path string, got {clip(parent)}")
@@ -62,7 +68,8 @@ def _load_raw(path: Path, shown: str, depth: int, origins: dict[str, str]) -> di
         )
     if problem:
         raise ConfigError(shown, "extends", f"{clip(parent, quote=False)} {problem}")
-    base = _load_raw(parent_path, str(parent_path), depth + 1, origins)
+    base = _load_raw(parent_path, str(parent_path), depth + 1, origins, chain)
+    chain.append(shown)
     return _merge(base, data, origins, shown)
 
 
@@ -81,24 +88,28 @@ def load_scenario(path: str | Path, overrides: Mapping[str, Any] | None = None) 
         path = path.resolve()
     except (OSError, RuntimeError) as err:  # a symlink loop, a name too long
         raise ConfigError(shown, "", f"cannot be read ({clip(err)})") from None
-    data = _load_raw(path, shown, 0, origins)
+    chain: list[str] = []
+    data = _load_raw(path, shown, 0, origins, chain)
     if overrides:
         data = _merge(data, dict(overrides), origins, "command line")
+        chain.append("command line")
     ctx = Context(shown, path.parent, origins)
     cfg = build(ScenarioConfig, data, ctx)
     _cross_check(cfg, ctx)
     from dataclasses import replace
 
     cfg = replace(cfg, vehicles=_resolve_option_paths(cfg, ctx), file=path.resolve())
+    cfg = _resolve_partner_paths(cfg, ctx)
     if cfg.track.generator is None:
         return cfg
     if cfg.track.net is not None or cfg.track.route:
-        # the file that extends the other one decides; one file must not set both
+        # the file later in the extends chain decides; one file must not set both
         gen_file, net_file = ctx.origin_of("track.generator"), ctx.origin_of("track.net")
-        if net_file == ctx.file and gen_file != ctx.file:
-            return replace(cfg, track=replace(cfg.track, generator=None))
-        if gen_file == net_file or gen_file != ctx.file:
+        rank = {name: i for i, name in enumerate(chain)}
+        if gen_file == net_file:
             raise ctx.fail("track.generator", "give either net + route or a generator, not both")
+        if rank.get(net_file, len(chain)) > rank.get(gen_file, len(chain)):
+            return replace(cfg, track=replace(cfg.track, generator=None))
         cfg = replace(cfg, track=replace(cfg.track, net=None, route=()))
     from cosim.scene.courses import resolve_generator
 
@@ -109,22 +120,41 @@ def _resolve_option_paths(cfg: ScenarioConfig, ctx: Context) -> tuple:
     """Driver options named ``*_path`` (e.g. ``model_path``) are files relative to the
     scenario file that sets them, as every path of a scenario: made absolute here."""
     from dataclasses import replace
+
+    return tuple(
+        replace(v, driver_options=_absolute_paths(v.driver_options, f"vehicles[{i}]", ctx))
+        for i, v in enumerate(cfg.vehicles)
+    )
+
+
+def _absolute_paths(options: Any, where: str, ctx: Context) -> Any:
+    """`options` with every ``*_path`` made absolute (relative to the file that set it)."""
     from types import MappingProxyType
 
-    out = []
-    for i, v in enumerate(cfg.vehicles):
-        opts = dict(v.driver_options)
-        for key, value in opts.items():
-            if key.endswith("_path") and isinstance(value, str) and value and "\0" not in value:
-                try:
-                    p = Path(value).expanduser()
-                except RuntimeError:  # ~user that does not exist: the driver says so
-                    continue
-                if not p.is_absolute():
-                    base = ctx.base_of(f"vehicles[{i}].driver_options.{key}")
-                    opts[key] = str((base / p).resolve())
-        out.append(replace(v, driver_options=MappingProxyType(opts)))
-    return tuple(out)
+    opts = dict(options)
+    for key, value in opts.items():
+        if key.endswith("_path") and isinstance(value, str) and value and "\0" not in value:
+            try:
+                p = Path(value).expanduser()
+            except RuntimeError:  # ~user that does not exist: the driver says so
+                continue
+            if not p.is_absolute():
+                base = ctx.base_of(f"{where}.driver_options.{key}")
+                opts[key] = str((base / p).resolve())
+    return MappingProxyType(opts)
+
+
+def _resolve_partner_paths(cfg: ScenarioConfig, ctx: Context) -> ScenarioConfig:
+    """[[draws.partners]] model paths, as the vehicles' (relative to their file)."""
+    from dataclasses import replace
+
+    if cfg.draws is None or not cfg.draws.partners:
+        return cfg
+    partners = tuple(
+        replace(p, driver_options=_absolute_paths(p.driver_options, f"draws.partners[{i}]", ctx))
+        for i, p in enumerate(cfg.draws.partners)
+    )
+    return replace(cfg, draws=replace(cfg.draws, partners=partners))
 
 
 def _cross_check(cfg: ScenarioConfig, ctx: Context) -> None:

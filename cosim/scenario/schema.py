@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
 
+from cosim.scenario.draws import DrawsConfig
 from cosim.scenario.traffic_tables import (
     NAME_PATTERN,
     PopulationConfig,
@@ -32,13 +33,30 @@ class CourseGeneratorConfig:
     seeds: tuple[int, ...] = spec(
         (), doc="draw the course from these seeds", ge=0, lt=2**31, max_len=100000
     )
-    zoo: Literal["none", "train", "test"] = spec(
-        "none", doc="draw from the track zoo's set (with the set's own parameters)"
+    zoo: Literal["none", "train", "validation", "test"] = spec(
+        "none",
+        doc="draw from the track zoo's set (with the set's own parameters): 'train' to "
+        "train, 'validation' to select weights, 'test' to evaluate",
     )
     draw: Literal["world", "episode"] = spec(
         "world",
         doc="with seeds or zoo: 'world' = one course per env, picked by its index and the "
         "scenario seed; 'episode' = a new course at every full reset (docs/tracks.md)",
+    )
+    courses_at_once: int = spec(
+        1,
+        doc="with seeds or zoo: a BatchedVecEnv splits its worlds into this many processes "
+        "(one SUMO each), each on its own course; 1 = every world on one course",
+        ge=1,
+        le=64,
+    )
+    redraw_every_episodes: int = spec(
+        0,
+        doc="with courses_at_once > 1 and draw = 'episode': a group of worlds moves to a new "
+        "course after this many of its episodes end (its running episodes are cut as by a "
+        "time limit); 0 = only at full resets",
+        ge=0,
+        le=100000,
     )
     min_length_m: float = spec(400.0, doc="shortest course", unit="m", ge=400, le=1200)
     max_length_m: float = spec(1200.0, doc="longest course", unit="m", ge=400, le=1200)
@@ -219,6 +237,32 @@ class StartConfig:
     s_jitter_m: float = spec(0.0, doc="start moved forward by U(0, this)", unit="m", ge=0, le=200)
     lateral_jitter_m: float = spec(0.0, doc="lateral offset U(-this, this)", unit="m", ge=0, le=1)
     yaw_jitter_deg: float = spec(0.0, doc="heading offset U(-this, this)", unit="deg", ge=0, le=15)
+    stagger_m: tuple[float, float] = spec(
+        (0.0, 0.0),
+        doc="per world and episode: the cars of one lane (`stagger_lead`) start U(low, high) "
+        "ahead of the other lane's; [0, 0] = abreast",
+        unit="m",
+        ge=0,
+        le=100,
+    )
+    stagger_lead: Literal["either", "right", "left"] = spec(
+        "either", doc="the lane whose cars start ahead: drawn per world and episode, or fixed"
+    )
+    abreast_prob: float = spec(
+        0.0, doc="with stagger_m: the share of starts that stay abreast", ge=0, le=1
+    )
+
+    def __post_init__(self) -> None:
+        lo, hi = self.stagger_m
+        if hi < lo:
+            raise ValueError(
+                f"stagger_m: must be [low, high] with high >= low, got [{lo:g}, {hi:g}]"
+            )
+
+    @property
+    def staggered(self) -> bool:
+        """True if starts may be staggered (a draw per world and episode)."""
+        return self.stagger_m[1] > 0.0 and self.abreast_prob < 1.0
 
 
 @dataclass(frozen=True)
@@ -255,9 +299,7 @@ class ObstacleConfig:
         ge=1,
         le=1000,
     )
-    placements: tuple[ObstaclePlacement, ...] = spec(
-        (), doc="fixed mode: the boxes", max_len=100
-    )
+    placements: tuple[ObstaclePlacement, ...] = spec((), doc="fixed mode: the boxes", max_len=100)
     validation_layouts: int = spec(
         50,
         doc="size of the fixed validation layout set (drawn apart from the held-out one)",
@@ -347,6 +389,9 @@ class ScenarioConfig:
     sumo: SumoConfig = spec(doc="[sumo] table", default_factory=SumoConfig)
     traffic: TrafficConfig = spec(doc="[traffic] table", default_factory=TrafficConfig)
     population: PopulationConfig | None = spec(None, doc="[population] table (human participants)")
+    draws: DrawsConfig | None = spec(
+        None, doc="[draws] table: per world and episode draws (a training distribution)"
+    )
     file: Path | None = field(default=None, metadata={"internal": True})
 
     def vehicle(self, name: str) -> VehicleConfig:

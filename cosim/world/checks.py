@@ -25,6 +25,7 @@ def _clear_of_starts_m(c: ScenarioConfig, t: Track, params: VehicleParams) -> fl
     """Least arc length [m] of a box centre that keeps it clear of every start position."""
     # the furthest any start can be: start line + jitter + the largest offset + a car
     front = t.start_s_m + c.start.s_jitter_m + max(v.start_offset_m for v in c.vehicles)
+    front += c.start.stagger_m[1]
     return front + params.length_m + c.obstacles.length_m / 2 + 10.0
 
 
@@ -74,7 +75,7 @@ def check_track_fit(
         )
     for i, v in enumerate(c.vehicles):
         s0 = t.start_s_m + v.start_offset_m
-        if not (s0 - params.length_m / 2 >= 0.0 and s0 < t.finish_s_m):
+        if not (s0 - params.length_m / 2 >= 0.0 and s0 + c.start.stagger_m[1] < t.finish_s_m):
             raise ConfigError(
                 file,
                 f"[vehicles[{i}]].start_offset_m",
@@ -112,6 +113,38 @@ def observation_size(cfg: ScenarioConfig) -> int:
     """Length of every vehicle's observation vector in worlds of `cfg`."""
     n_rays = len(cfg.sensors.ray_angles_deg or DEFAULT_RAY_ANGLES_DEG)
     return ObservationLayout(n_rays, cfg.v2v.partner_slots).dim
+
+
+def check_draws(cfg: ScenarioConfig, agents: Sequence[str], file: str) -> None:
+    """[draws] against the scenario: at most its vehicles, partners that can be built and
+    take the scenario's observation."""
+    d = cfg.draws
+    if d is None:
+        return
+    if d.vehicles is not None and d.vehicles[1] > len(cfg.vehicles):
+        raise ConfigError(file, "[draws].vehicles", f"high {d.vehicles[1]} exceeds the "
+                          f"scenario's {len(cfg.vehicles)} vehicles")  # fmt: skip
+    for i, p in enumerate(d.partners):
+        if p.driver in ("seat", "absent"):
+            continue
+        _check_driver(
+            cfg, p.driver, p.driver_options, file, f"[draws.partners[{i}]].driver_options"
+        )
+
+
+def _check_driver(cfg: ScenarioConfig, name: str, options, file: str, where: str) -> None:
+    """Build driver `name` once: bad options, or a policy of another observation size,
+    fail here."""
+    dim = observation_size(cfg)
+    try:
+        driver = make_driver(name, options)
+    except (ValueError, KeyError, TypeError) as err:
+        msg = err.args[0] if err.args else str(err)
+        raise ConfigError(file, where, str(msg)) from None
+    need = getattr(driver, "observation_size", None)
+    if need is not None and need != dim:
+        raise ConfigError(file, where, f"the {name} driver takes {need} observations, the "
+                          f"scenario gives {dim}")  # fmt: skip
 
 
 def check_driver_options(cfg: ScenarioConfig, agents: Sequence[str], file: str) -> None:

@@ -53,6 +53,7 @@ class FusedStep:
         self.n_terms = len(rewards.TERMS)
         self.use_v2v = w.v2v.n_links > 0
         self.link_idx = np.zeros(w.v2v.n_links, dtype=np.int64)
+        self.link_slot = np.zeros(w.v2v.n_links, dtype=np.int64)
         self.st: StepState | None = None  # bound at the first step (needs SUMO's lengths)
         self._bound_buf: tuple | None = None
         self._bound_track: object = None
@@ -100,10 +101,11 @@ class FusedStep:
             "angles": w.ray_angles_rad, "range_m": float(w.range_m), "rays_m": w.rays_m,
             "ray_hit": w.ray_hit, "top_speed_mps": float(w.params.top_speed_mps),
             "payload": w._payload, "sender": v2v.sender, "receiver": v2v.receiver,
-            "link_world": v2v.link_world, "loss_prob": float(v2v.cfg.loss_prob),
-            "v2v_range_m": float(v2v.cfg.range_m), "buf_payload": v2v._payload,
-            "buf_pos": v2v._pos, "buf_ok": v2v._ok, "sent": v2v.sent,
-            "delivered": v2v.delivered, "link_idx": self.link_idx,
+            "link_world": v2v.link_world, "loss_prob": v2v.loss_prob,
+            "v2v_range_m": v2v.range_m, "latency": v2v.latency_steps,
+            "depth": int(v2v._depth), "buf_payload": v2v._payload, "buf_pos": v2v._pos,
+            "buf_ok": v2v._ok, "sent": v2v.sent, "delivered": v2v.delivered,
+            "link_idx": self.link_idx, "link_slot": self.link_slot,
             "lane_flag": w._lane_flag, "slots": int(w.layout.partner_slots),
             "scale": POSITION_SCALE_M, "observation": w.observation,
             "done_from": FINISHED, "unwatched": w._unwatched, "steps": w.steps,
@@ -218,12 +220,12 @@ class FusedStep:
         """Rays, payload, V2V, observation rows and episode flags (one kernel)."""
         w = self.world
         if self.use_v2v:
-            slot, arrive, draws = w.v2v.begin_exchange(w.rng)
+            step, draws = w.v2v.begin_exchange(w.rng)
         else:
-            slot, arrive, draws = 0, -1, _NO_ACTIONS
+            step, draws = 0, _NO_ACTIONS
         n_rects = len(w.geometry._all[0])
         err, index = step_state.observe(
-            self.st, n_rects, self.use_v2v, draws, slot, arrive, done, truncated, over
+            self.st, n_rects, self.use_v2v, draws, step, done, truncated, over
         )
         if err:
             what = {1: "origin/yaw of vehicle", 2: "rect_corners", 3: "angles_rad"}[err]

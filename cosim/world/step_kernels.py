@@ -162,8 +162,8 @@ def step_observe(
     grid_params, cell_start, cell_items, segs,
     rect_corners, rect_group, rect_owner, world_of, owner,
     rays_m, ray_hit, top_speed_mps, payload,
-    use_v2v, sender, receiver, link_world, draws, loss_prob, v2v_range_m, slot, arrive,
-    buf_payload, buf_pos, buf_ok, sent, delivered, link_idx,
+    use_v2v, sender, receiver, link_world, draws, loss_prob, v2v_range_m, latency, step,
+    depth, buf_payload, buf_pos, buf_ok, sent, delivered, link_idx, link_slot,
     lane_flag, slots, scale, observation,
     n_vehicles, done_from, unwatched, steps, limit_steps, done, truncated, over,
 ):  # fmt: skip
@@ -197,13 +197,20 @@ def step_observe(
     if use_v2v:
         m = _exchange_kernel(
             sender, receiver, link_world, payload, state[:, 0:2], racing, draws, loss_prob,
-            v2v_range_m, slot, arrive, buf_payload, buf_pos, buf_ok, sent, delivered, link_idx,
+            v2v_range_m, latency, step, depth, buf_payload, buf_pos, buf_ok, sent, delivered,
+            link_idx, link_slot,
         )  # fmt: skip
-    idx = link_idx[:m]
-    at = max(arrive, 0)  # with arrive < 0 nothing arrives (m = 0)
+    got_receiver = np.empty(m, dtype=np.int64)
+    got_payload = np.empty((m, buf_payload.shape[2]), dtype=buf_payload.dtype)
+    got_pos = np.empty((m, 2))
+    for q in range(m):  # each arrival from its link's slot (latency may differ per link)
+        k = link_idx[q]
+        got_receiver[q] = receiver[k]
+        got_payload[q, :] = buf_payload[link_slot[q], k, :]
+        got_pos[q, :] = buf_pos[link_slot[q], k, :]
     _fill(
-        observation, payload, lane_flag, pose, receiver[idx], buf_payload[at][idx],
-        buf_pos[at][idx], slots, scale,
+        observation, payload, lane_flag, pose, got_receiver, got_payload, got_pos, slots,
+        scale,
     )  # fmt: skip
     episode_flags(n_vehicles, status, done_from, unwatched, steps, limit_steps, done,
                   truncated, over)  # fmt: skip

@@ -42,9 +42,9 @@ FIELDS = (
     "smooth_min_mps", "scratch", "own_gates", "other_gates", "finished", "term_sums",
     # observe: rays, payload, V2V, observation rows, episode flags
     "racing_now", "angles", "range_m", "rays_m", "ray_hit", "top_speed_mps", "payload",
-    "sender", "receiver", "link_world", "loss_prob", "v2v_range_m", "buf_payload",
-    "buf_pos", "buf_ok", "sent", "delivered", "link_idx", "lane_flag", "slots", "scale",
-    "observation", "done_from", "unwatched", "steps", "limit_steps",
+    "sender", "receiver", "link_world", "loss_prob", "v2v_range_m", "latency", "depth",
+    "buf_payload", "buf_pos", "buf_ok", "sent", "delivered", "link_idx", "link_slot",
+    "lane_flag", "slots", "scale", "observation", "done_from", "unwatched", "steps", "limit_steps",
 )  # fmt: skip
 structref.define_proxy(StepState, StepStateType, list(FIELDS))
 
@@ -86,15 +86,16 @@ def post(st, n_rects, crash, terms, reward):
 
 
 @numba.njit(cache=True)
-def observe(st, n_rects, use_v2v, draws, slot, arrive, done, truncated, over):
+def observe(st, n_rects, use_v2v, draws, step, done, truncated, over):
     """`step_observe` on the state's arrays."""
     return step_observe(
         st.status, st.racing_now, st.state, st.angles, st.range_m, st.grid_params,
         st.cell_start, st.cell_items, st.segs, st.rect_corners[:n_rects],
         st.rect_group[:n_rects], st.rect_owner[:n_rects], st.world_of, st.owner,
         st.rays_m, st.ray_hit, st.top_speed_mps, st.payload, use_v2v, st.sender,
-        st.receiver, st.link_world, draws, st.loss_prob, st.v2v_range_m, slot, arrive,
-        st.buf_payload, st.buf_pos, st.buf_ok, st.sent, st.delivered, st.link_idx,
+        st.receiver, st.link_world, draws, st.loss_prob, st.v2v_range_m, st.latency, step,
+        st.depth, st.buf_payload, st.buf_pos, st.buf_ok, st.sent, st.delivered, st.link_idx,
+        st.link_slot,
         st.lane_flag, st.slots, st.scale, st.observation, st.n_vehicles, st.done_from,
         st.unwatched, st.steps, st.limit_steps, done, truncated, over,
     )  # fmt: skip
