@@ -117,3 +117,53 @@ def test_bad_actions_raise_as_before(tmp_path) -> None:
         assert errors[:3] == errors[3:]
     finally:
         world.close()
+
+
+DRAWS = """
+[episode]
+time_limit_s = 15.0
+end_on_crash = true
+
+[start]
+stagger_m = [0.0, 30.0]
+stagger_lead = "either"
+abreast_prob = 0.3
+
+[obstacles]
+mode = "random"
+placement = "course"
+count = 0
+max_count = 4
+min_gap_m = 30.0
+lanes = "any"
+layout_set = "train"
+
+[draws]
+vehicles = [1, 2]
+v2v_loss_prob = [0.0, 0.3]
+v2v_latency_steps = [0, 3]
+v2v_range_m = [50.0, 500.0]
+
+[[draws.partners]]
+driver = "seat"
+[[draws.partners]]
+driver = "human"
+driver_options = { preset = "beginner" }
+[[draws.partners]]
+driver = "absent"
+
+[[traffic.vtypes]]
+id = "car"
+max_speed_mps = 9.0
+
+[traffic.scatter]
+vtype = "car"
+count = [0, 12]
+"""
+
+
+def test_training_draws_per_world_and_episode(tmp_path) -> None:
+    """[draws] (seats, partners, per-link V2V), staggered starts, boxes anywhere and
+    scattered SUMO cars, redrawn at every reset: fused and reference steps agree."""
+    cfg = load_scenario(write_scenario(tmp_path, STAGE4, DRAWS))
+    _same(cfg, 3, ("blue",), steps=300)
