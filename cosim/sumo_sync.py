@@ -261,9 +261,11 @@ class SumoSync:
 
     def check_obstacles(self) -> None:
         """SimulationError naming the obstacles SUMO no longer holds (removed behind our
-        back: SUMO's cars would drive through boxes that the AVs still see and hit)."""
+        back: SUMO's cars would drive through boxes that the AVs still see and hit). A box
+        still waiting to enter (its spot held by a car that crashed there a step ago and is
+        moved away at this step) is not lost."""
         assert self.bridge is not None
-        present = set(self.bridge.vehicle_ids())
+        present = set(self.bridge.vehicle_ids()) | set(self.bridge.pending_ids())
         for w, ids in self._obstacles.items():
             lost = [o for o in ids if o not in present]
             if lost:

@@ -300,6 +300,11 @@ class VehicleCommands:
         """Ids of every vehicle in the network now."""
         return tuple(self._require_live().vehicle.getIDList())
 
+    def pending_ids(self) -> tuple[str, ...]:
+        """Ids of the vehicles added but not yet in (their spot was taken, e.g. an obstacle
+        put where a car still stands: SUMO inserts it once the spot is free)."""
+        return tuple(self._require_live().simulation.getPendingVehicles())
+
     def read_vehicles(self, exclude: frozenset[str] = frozenset()) -> SumoVehicles:
         """Every vehicle in the network not in `exclude` (pass the controlled ids), as
         centre poses in our convention (vehicles not yet inserted are left out).

@@ -50,6 +50,13 @@ class PPOConfig:
     anchor_coef: float = spec(
         1.0, doc="pull of the actor back to the imitated policy after each update (0 = off)", ge=0
     )
+    reward_scale: float = spec(
+        1.0,
+        doc="PPO sees reward * this (value targets of O(1) instead of O(100) with the +100 "
+        "terms); episode logs keep the unscaled reward",
+        gt=0,
+        le=1,
+    )
     torch_threads: int = spec(
         1, doc="torch CPU threads (2-core machine: 1 leaves a core for SUMO)", ge=1
     )

@@ -33,7 +33,13 @@ from agents.training.callbacks import (
 from agents.training.config import CurriculumConfig, StageConfig
 from agents.training.evaluation import Evaluator, selection_set, with_policies
 from agents.training.imitation import run_dagger
-from agents.training.model import WarmupPPO, export_weights, import_weights, make_model
+from agents.training.model import (
+    ScaledReward,
+    WarmupPPO,
+    export_weights,
+    import_weights,
+    make_model,
+)
 from agents.vec_env import BatchedVecEnv
 from cosim.scenario.loader import load_scenario
 
@@ -201,6 +207,9 @@ class CurriculumRunner:
                     env = self.make_ppo_env(
                         stage.scenario, partners, self.cfg.n_worlds, stage.trainee, seed
                     )
+                    model.set_env(env)
+                if self.cfg.ppo.reward_scale != 1.0:  # PPO only: imitation has no reward
+                    env = ScaledReward(env, self.cfg.ppo.reward_scale)
                     model.set_env(env)
                 outcome = self._ppo(stage, model, sdir, partners, evaluator, state)
         finally:

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import torch
 from stable_baselines3 import PPO
-from stable_baselines3.common.vec_env import VecEnv
+from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 
 from agents.policy_io import PolicyWeights
 from agents.training.config import PPOConfig
@@ -81,6 +81,25 @@ class WarmupPPO(PPO):
                 p.requires_grad_(True)
         if not frozen:
             self._pull_to_anchor()
+
+
+class ScaledReward(VecEnvWrapper):
+    """The rewards PPO learns from, times a constant `scale` (a fixed value scale: the
+    critic fits returns of O(1) instead of O(100)); ``info["episode"]`` and the reward
+    terms are left unscaled, so logs and curves read in the scenario's units."""
+
+    def __init__(self, venv: VecEnv, scale: float):
+        super().__init__(venv)
+        self.scale = float(scale)
+
+    def reset(self) -> np.ndarray:
+        """Reset the wrapped env."""
+        return self.venv.reset()
+
+    def step_wait(self):
+        """Step the wrapped env; rewards scaled."""
+        obs, rew, done, infos = self.venv.step_wait()
+        return obs, rew * self.scale, done, infos
 
 
 def linear_schedule(start: float):

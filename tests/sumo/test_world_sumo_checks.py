@@ -62,3 +62,18 @@ def test_sumo_closed_mid_race_says_so(world) -> None:
     world.sumo.bridge._api.close()  # SUMO gone under the bridge
     with pytest.raises(SimulationError, match="SUMO is no longer running"):
         world.step()
+
+
+def test_an_obstacle_waiting_for_its_spot_is_not_lost(world) -> None:
+    # a box put where a car stands (as after a crash, before the car is moved back to the
+    # start) waits in SUMO's pending list; it is ours, not lost, and enters once free
+    from cosim import dynamics
+
+    st = world.state[0]
+    x, y = float(st[dynamics.X]), float(st[dynamics.Y])
+    boxes = world.obstacle_boxes[0].copy()
+    boxes[0, :3] = (x, y, float(st[dynamics.YAW]))
+    oid = world.sumo.set_obstacles(0, boxes)[0]
+    world.sumo.step()
+    assert oid in world.sumo.bridge.pending_ids()
+    world.sumo.check_obstacles()  # no error
