@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import pathlib
 import sys
 import typing
 from collections.abc import Sequence
@@ -271,6 +272,17 @@ def _cmd_models(args: argparse.Namespace) -> int:
             f"{m.get('wall_time_s', '?')} s, commit {str(m.get('commit', '?'))[:10]}, "
             f"eval {crash_free_s} crash-free of {ev.get('laps', '?')} laps, mean lap {lap_s}"
         )
+        start = _start_evaluation(m, path)
+        if start is not None:
+            what = "imitation only" if m.get("mode", "imitation_ppo") != "pure_ppo" else "start"
+            kept = ev.get("timesteps", "?")
+            lap0 = start.get("mean_lap_time_s")
+            lap0_s = f"{lap0:.2f} s" if isinstance(lap0, float | int) else "-"
+            print(
+                f"{'':16s} same evaluation: {what} (PPO step 0) {_pct(start.get('crash_free'))}"
+                f" crash-free, lap {lap0_s}; shipped (PPO step {kept}) {crash_free_s}, "
+                f"lap {lap_s}"
+            )
         sel = m.get("selection")
         if isinstance(sel, dict):
             chosen = f"{sel.get('layouts', '?')} layouts of {sel.get('scenario', '?')}"
@@ -280,6 +292,36 @@ def _cmd_models(args: argparse.Namespace) -> int:
         if path.with_name("policy.zip").is_file():
             print(f"{'':16s} files: {path} (.npz), {path.with_name('policy.zip')} (PPO.load)")
     return EXIT_OK
+
+
+def _pct(x: object) -> str:
+    return f"{100 * x:.0f} %" if isinstance(x, float | int) else "?"
+
+
+def _start_evaluation(manifest: dict, policy: pathlib.Path) -> dict | None:
+    """The stage's evaluation before any PPO update (the imitation result, or the start
+    weights in pure-PPO mode): the manifest's ``start_evaluation``, else the step-0 row of
+    the evals.csv beside the policy (older manifests); None if neither has it."""
+    start = manifest.get("start_evaluation")
+    if isinstance(start, dict):
+        return start
+    evals = policy.with_name("evals.csv")
+    if not evals.is_file():
+        return None
+    import csv
+
+    with evals.open(newline="") as fh:
+        for row in csv.DictReader(fh):
+            if row.get("timesteps") == "0":
+                try:
+                    lap = row.get("mean_lap_time_s") or None
+                    return {
+                        "crash_free": float(row["crash_free"]),
+                        "mean_lap_time_s": float(lap) if lap else None,
+                    }
+                except (KeyError, ValueError):
+                    return None
+    return None
 
 
 def _cmd_drivers(args: argparse.Namespace) -> int:

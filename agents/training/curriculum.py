@@ -319,6 +319,8 @@ class CurriculumRunner:
                     ]
                 )
             state["last_eval_steps"] = steps
+            if steps == 0:  # before any PPO update: the imitation result (or the start)
+                state["start_evaluation"] = {**res, "timesteps": 0}
             log_evaluation(model, res)
             best = state.get("best")
             better = (
@@ -437,6 +439,8 @@ class CurriculumRunner:
             "commit_dirty": git_dirty(),
             "provenance": provenance(stage.scenario),
             "evaluation": state.get("best"),
+            # the same evaluation before any PPO update: imitation only (pure PPO: the start)
+            "start_evaluation": state.get("start_evaluation"),
             "imitation": imitation,
             "ppo": {k: getattr(self.cfg.ppo, k) for k in self.cfg.ppo.__dataclass_fields__},
         }
