@@ -72,6 +72,8 @@ def test_every_stage_runs_from_the_previous_weights(trained: Path) -> None:
         assert m["eval_scenario"] == shown and shown.startswith("scenarios/validation/")
         assert m["selection"]["layouts"] == "validation" and m["mode"] == "imitation_ppo"
         assert set(m["partners"]) == set(stage.partners)
+        start = m["start_evaluation"]  # imitation only, on the same evaluation as the kept
+        assert start["timesteps"] == 0 and start["laps"] == m["evaluation"]["laps"]
         for vehicle, source in stage.partners.items():  # the frozen partner: an earlier stage
             assert m["partners"][vehicle] == f"../{source}/policy.npz"  # relative, no machine path
         prov = m["provenance"]

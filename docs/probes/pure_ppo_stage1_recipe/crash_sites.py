@@ -22,7 +22,7 @@ from cosim.scenario.loader import load_scenario
 
 COLUMNS = [
     "race", "kind", "s_m", "d_m", "lane", "speed_mps", "box_s_m", "box_lane", "box_ahead_m",
-    "own_lane_box", "min_front_ray_m",
+    "box_in_assigned_lane", "min_front_ray_m",
 ]  # fmt: skip
 
 
@@ -37,6 +37,7 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     cfg = with_policies(load_scenario(args.scenario), {args.vehicle: Path(args.policy)})
     v = [x.name for x in cfg.vehicles].index(args.vehicle)
+    own_lane = {"right": 0, "left": 1}[cfg.vehicles[v].lane]  # the lane it is assigned
     rows: list[list[object]] = []
     prev: dict[str, object] = {}
     race = [0]
@@ -63,7 +64,7 @@ def main(argv: list[str] | None = None) -> int:
                 race[0], kind, round(float(s[0]), 1), round(float(d[0]), 2), lane,
                 round(speed, 2), "" if best is None else round(best[1], 1),
                 "" if best is None else best[2], "" if best is None else round(best[0], 1),
-                "" if best is None else best[2] == lane, round(front, 1),
+                "" if best is None else best[2] == own_lane, round(front, 1),
             ])  # fmt: skip
             prev["crashes"] = c
         st = world.state[v]
@@ -83,7 +84,7 @@ def main(argv: list[str] | None = None) -> int:
     w.writerow(COLUMNS)
     w.writerows(rows)
     own = sum(r[9] is True for r in rows)
-    print(f"# {len(rows)} crashes, {own} at a box in the car's own lane", file=sys.stderr)
+    print(f"# {len(rows)} crashes, {own} at a box in the car's assigned lane", file=sys.stderr)
     return 0
 
 
