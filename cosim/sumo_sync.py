@@ -3,7 +3,7 @@
 Each world of a batch lives on its own disjoint copy of the network (world `w`'s local
 coordinates + `offsets[w]` = SUMO coordinates, ids prefixed ``w{w}_``), so B worlds
 share one SUMO simulation (libsumo allows one per process). This module translates
-between the worlds' local frame and SUMO's, through `cosim.sumo_bridge` only.
+between the worlds' local frame and SUMO's, through `cosim.sumo.bridge` only.
 """
 
 from __future__ import annotations
@@ -14,8 +14,8 @@ from pathlib import Path
 import numpy as np
 
 from cosim.errors import SimulationError
-from cosim.netcopy import replicate_network
-from cosim.sumo_bridge import SumoBridge
+from cosim.sumo.netcopy import replicate_network
+from cosim.sumo.bridge import SumoBridge
 
 _CHECK_EVERY = 64  # steps between full checks that SUMO still holds our obstacles
 AV_TYPE = "coop_av"

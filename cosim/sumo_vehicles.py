@@ -1,8 +1,8 @@
 """Vehicle commands of the SUMO bridge: controlled vehicles, obstacles, traffic, reading.
 
-A mixin of `cosim.sumo_bridge.SumoBridge` (which owns the libsumo / traci module as
+A mixin of `cosim.sumo.bridge.SumoBridge` (which owns the libsumo / traci module as
 ``self._api``); nothing here imports libsumo, so the bridge stays the only module that
-does. Poses cross to SUMO only through `cosim.sumo_coords`.
+does. Poses cross to SUMO only through `cosim.sumo.coords`.
 """
 
 from __future__ import annotations
@@ -16,14 +16,14 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from cosim.errors import SimulationError
-from cosim.sumo_coords import (
+from cosim.sumo.coords import (
     centre_to_front_bumper,
     front_bumper_to_centre,
     pose_to_sumo,
     sumo_angle_deg_to_yaw,
     yaw_to_sumo_angle_deg,
 )
-from cosim.sumo_types import ControlledRecord, SumoVehicles
+from cosim.sumo.types import ControlledRecord, SumoVehicles
 
 SPEED_MODE_CONTROLLED = 32  # all of SUMO's speed checks off: our dynamics decide the speed
 LANE_CHANGE_MODE_CONTROLLED = 0  # SUMO never changes a controlled vehicle's lane

@@ -40,7 +40,7 @@ from agents.training.model import (
     import_weights,
     make_model,
 )
-from agents.vec_env import BatchedVecEnv
+from agents.training.vec_env import BatchedVecEnv
 from cosim.scenario.loader import load_scenario
 
 REPO_ROOT = Path(__file__).resolve().parents[2]  # the checkout (manifests name paths from it)

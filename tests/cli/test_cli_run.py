@@ -12,7 +12,7 @@ import pytest
 from conftest import STAGE1, STAGE4
 
 from agents.cli import _parser, main
-from agents.results_io import COLUMNS
+from agents.runs.results_io import COLUMNS
 
 EXPECTED_COLUMNS = [
     "race", "seed", "vehicle", "kind", "lane", "driver", "finished", "lap_time_s", "crashes",

@@ -132,7 +132,7 @@ def _first_update_weights(folder: Path) -> list[np.ndarray]:
     from agents.training.config import load_curriculum as load
     from agents.training.imitation import run_dagger
     from agents.training.model import export_weights, make_model
-    from agents.vec_env import BatchedVecEnv
+    from agents.training.vec_env import BatchedVecEnv
     from cosim.scenario.loader import load_scenario
 
     cfg = load(tiny_curriculum(folder, stages=1))

@@ -8,7 +8,7 @@ from conftest import STAGE4
 
 from cosim.errors import SimulationError
 from cosim.scenario.loader import load_scenario
-from cosim.world import WorldBatch
+from cosim.world.batch import WorldBatch
 
 
 @pytest.fixture
@@ -44,7 +44,7 @@ def test_an_obstacle_removed_among_traffic_is_found_within_the_check_period(
 ) -> None:
     from conftest import write_scenario
 
-    from cosim.sumo_sync import _CHECK_EVERY
+    from cosim.sumo.sync import _CHECK_EVERY
 
     cfg = load_scenario(write_scenario(tmp_path, STAGE4, TRAFFIC))
     w = closer(WorldBatch(cfg, 1, agents=()))
@@ -67,7 +67,7 @@ def test_sumo_closed_mid_race_says_so(world) -> None:
 def test_an_obstacle_waiting_for_its_spot_is_not_lost(world) -> None:
     # a box put where a car stands (as after a crash, before the car is moved back to the
     # start) waits in SUMO's pending list; it is ours, not lost, and enters once free
-    from cosim import dynamics
+    from cosim.vehicle import dynamics
 
     st = world.state[0]
     x, y = float(st[dynamics.X]), float(st[dynamics.Y])

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from agents.races import run_races
+from agents.runs.races import run_races
 from agents.training.evaluation import with_policies
 from cosim.scenario.loader import load_scenario
 
@@ -68,7 +68,7 @@ def main(argv: list[str] | None = None) -> int:
             ])  # fmt: skip
             prev["crashes"] = c
         st = world.state[v]
-        from cosim import dynamics
+        from cosim.vehicle import dynamics
 
         prev["pose"] = (
             float(st[dynamics.X]), float(st[dynamics.Y]),
