@@ -32,7 +32,13 @@ from agents.training.callbacks import (
 from agents.training.config import CurriculumConfig, StageConfig
 from agents.training.evaluation import Evaluator, selection_set, with_policies
 from agents.training.imitation import run_dagger
-from agents.training.model import WarmupPPO, export_weights, import_weights, make_model
+from agents.training.model import (
+    ScaledReward,
+    WarmupPPO,
+    export_weights,
+    import_weights,
+    make_model,
+)
 from agents.training.vec_env import BatchedVecEnv
 from cosim.scenario.loader import load_scenario
 
@@ -171,6 +177,9 @@ class CurriculumRunner:
                         stage.scenario, partners, self.cfg.n_worlds, stage.learners, seed
                     )
                     model.set_env(env)
+                if self.cfg.ppo.reward_scale != 1.0:  # PPO only: imitation has no reward
+                    env = ScaledReward(env, self.cfg.ppo.reward_scale)
+                    model.set_env(env)
                 outcome = self._ppo(stage, model, sdir, partners, evaluator, state)
         finally:
             env.close()
@@ -279,6 +288,8 @@ class CurriculumRunner:
                     ]
                 )
             state["last_eval_steps"] = steps
+            if steps == 0:  # before any PPO update: the imitation result (or the start)
+                state["start_evaluation"] = {**res, "timesteps": 0}
             log_evaluation(model, res)
             best = state.get("best")
             better = (
@@ -399,6 +410,8 @@ class CurriculumRunner:
             "commit_dirty": git_dirty(),
             "provenance": provenance(stage.scenario),
             "evaluation": state.get("best"),
+            # the same evaluation before any PPO update: imitation only (pure PPO: the start)
+            "start_evaluation": state.get("start_evaluation"),
             "imitation": imitation,
             "ppo": {k: getattr(self.cfg.ppo, k) for k in self.cfg.ppo.__dataclass_fields__},
         }
