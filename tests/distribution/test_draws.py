@@ -10,7 +10,8 @@ from conftest import NO_JITTER, STAGE4, write_scenario
 
 from cosim.errors import ConfigError
 from cosim.scenario.loader import load_scenario
-from cosim.world.batch import OUT, RACING, WorldBatch
+from cosim.world.batch import WorldBatch
+from cosim.world.status import OUT, RACING
 
 FOUR = (
     NO_JITTER
