@@ -22,12 +22,11 @@ One step (`WorldBatch.step`), in this order:
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
 
 import numpy as np
 
-from cosim import rewards, scoring
-from cosim.drivers import AGENT, Driver, act_all
+from cosim import rewards
+from cosim.drivers import AGENT, Driver
 from cosim.errors import ConfigError, NetworkError
 from cosim.observation import ObservationLayout, build_observations, fill_own_payload
 from cosim.scenario.schema import ScenarioConfig
@@ -46,38 +45,13 @@ from cosim.world.checks import check_draws, check_driver_options, check_track_fi
 from cosim.world.draws import WorldDraw
 from cosim.world.episodes import EpisodeMixin
 from cosim.world.fused import FusedStep
-from cosim.world.status import FINISHED, RACING, WAITING
-from cosim.world.views import build_views
+from cosim.world.reference import ReferenceStepMixin, StepBuffers, StepResult
+from cosim.world.status import RACING
 
 LANE_FLAG = {"right": 0, "left": 1}
 
 
-@dataclass
-class StepResult:
-    """What a batch step returns; per-vehicle arrays are (B, V, ...)."""
-
-    observation: np.ndarray  # (B, V, obs_dim) float32
-    reward: np.ndarray  # (B, V)
-    terms: np.ndarray  # (B, V, n_terms) this step's weighted terms
-    done: np.ndarray  # (B, V) bool: the vehicle finished or left the episode this step or before
-    crash: np.ndarray  # (B, V) CRASH_* code of this step
-    finished_now: np.ndarray  # (B, V) bool
-    truncated: np.ndarray  # (B,) bool: time limit reached
-    over: np.ndarray  # (B,) bool: the world's episode has ended
-
-
-class _StepBuffers:
-    """Per-step scratch arrays of the scoring stage, allocated once."""
-
-    def __init__(self, n: int):
-        self.own = np.zeros(n, dtype=np.int64)
-        self.other = np.zeros(n, dtype=np.int64)
-        self.finished = np.zeros(n, dtype=np.bool_)
-        self.scratch = np.zeros((4, n))  # progress, partners finished, steer change, speed
-        self.lane = np.zeros(n, dtype=np.int64)
-
-
-class WorldBatch(EpisodeMixin):
+class WorldBatch(EpisodeMixin, ReferenceStepMixin):
     """B worlds of `cfg` sharing one SUMO simulation; see the module docstring."""
 
     def __init__(
@@ -98,36 +72,11 @@ class WorldBatch(EpisodeMixin):
         self.V = len(self.names)
         self.N = self.B * self.V
         self.dt_s = cfg.physics.control_dt_s
-        try:
-            validate_network(cfg.track.net)
-        except NetworkError as err:
-            raise ConfigError(self.file, "[track].net", str(err)) from None
-        try:
-            self.track: Track = load_track(
-                cfg.track.net,
-                cfg.track.route,
-                start_s_m=cfg.track.start_s_m,
-                finish_from_end_m=cfg.track.finish_from_end_m,
-                gate_spacing_m=cfg.track.gate_spacing_m,
-            )
-        except (NetworkError, ValueError) as err:
-            # a fault of the file itself (not of the route through it) names [track].net
-            of_net = isinstance(err, NetworkError) and "route" not in str(err)
-            blame = "[track].net" if of_net else "[track].route"
-            raise ConfigError(self.file, blame, str(err)) from None
+        self.track: Track = self._load_track()
         self.params = vehicle_params(cfg.physics)
         self.obstacle_slots = obstacle_slots(cfg, self.track, self.params)
         check_track_fit(cfg, self.track, self.params, self.file, self.obstacle_slots)
-        if agents is None:
-            agents = [v.name for v in cfg.vehicles if v.driver == AGENT]
-        unknown = [a for a in agents if a not in self.names]
-        if unknown:
-            raise ValueError(f"agents {unknown} are not vehicles of {self.file}")
-        for v in cfg.vehicles:
-            if v.driver == AGENT and v.name not in agents:
-                raise ValueError(f"vehicle {v.name!r} has driver 'agent' but no agent controls it")
-        check_driver_options(cfg, agents, self.file)
-        check_draws(cfg, agents, self.file)
+        agents = self._check_agents(agents)
         self.agent_names = tuple(agents)
         self.agent_slots = np.array([self.names.index(a) for a in agents], dtype=np.int64)
         angles = cfg.sensors.ray_angles_deg or DEFAULT_RAY_ANGLES_DEG
@@ -153,6 +102,55 @@ class WorldBatch(EpisodeMixin):
             extra_args=sumo_option_args(cfg.sumo, gui),
         )
         self.traffic = TrafficManager(cfg.traffic, self.sumo, self.track, self.dt_s)
+        self._alloc_state()
+        self.rng = np.random.default_rng(cfg.seed)
+        self._alloc_step_scratch()
+        self._started = False
+        # the step on fused numba kernels (cosim.world.fused); False: reference_step, the
+        # same results through the separate stages (kept for tests and profiling)
+        self.fused = True
+        self._fused = FusedStep(self)
+
+    # -- set-up ------------------------------------------------------------------------
+    def _load_track(self) -> Track:
+        """The scenario's validated network and route as a `Track`; ConfigError naming the field."""
+        cfg = self.cfg
+        try:
+            validate_network(cfg.track.net)
+        except NetworkError as err:
+            raise ConfigError(self.file, "[track].net", str(err)) from None
+        try:
+            return load_track(
+                cfg.track.net,
+                cfg.track.route,
+                start_s_m=cfg.track.start_s_m,
+                finish_from_end_m=cfg.track.finish_from_end_m,
+                gate_spacing_m=cfg.track.gate_spacing_m,
+            )
+        except (NetworkError, ValueError) as err:
+            # a fault of the file itself (not of the route through it) names [track].net
+            of_net = isinstance(err, NetworkError) and "route" not in str(err)
+            blame = "[track].net" if of_net else "[track].route"
+            raise ConfigError(self.file, blame, str(err)) from None
+
+    def _check_agents(self, agents: Sequence[str] | None) -> Sequence[str]:
+        """The agent-controlled vehicle names (default: those with driver 'agent'), checked."""
+        cfg = self.cfg
+        if agents is None:
+            agents = [v.name for v in cfg.vehicles if v.driver == AGENT]
+        unknown = [a for a in agents if a not in self.names]
+        if unknown:
+            raise ValueError(f"agents {unknown} are not vehicles of {self.file}")
+        for v in cfg.vehicles:
+            if v.driver == AGENT and v.name not in agents:
+                raise ValueError(f"vehicle {v.name!r} has driver 'agent' but no agent controls it")
+        check_driver_options(cfg, agents, self.file)
+        check_draws(cfg, agents, self.file)
+        return agents
+
+    def _alloc_state(self) -> None:
+        """Per-vehicle and per-world state arrays (filled by the resets)."""
+        cfg = self.cfg
         n = self.N
         self.world_of = np.repeat(np.arange(self.B), self.V)
         self.slot_of = np.tile(np.arange(self.V), self.B)
@@ -182,7 +180,10 @@ class WorldBatch(EpisodeMixin):
         self.observation = np.zeros((n, self.layout.dim), dtype=np.float32)
         self.rays_m = np.full((n, len(self.ray_angles_rad)), self.range_m)
         self.ray_hit = np.full((n, len(self.ray_angles_rad)), -1, dtype=np.int64)
-        self.rng = np.random.default_rng(cfg.seed)
+
+    def _alloc_step_scratch(self) -> None:
+        """SUMO ids, reward constants and scratch buffers the step reuses."""
+        cfg, n = self.cfg, self.N
         self._sumo_ids = [
             self.sumo.vehicle_id(int(w), self.names[v])
             for w, v in zip(self.world_of, self.slot_of, strict=True)
@@ -200,7 +201,7 @@ class WorldBatch(EpisodeMixin):
         self._smooth_rad = float(np.radians(cfg.rewards.smooth_max_steer_change_deg))
         self._smooth_min_speed_mps = float(cfg.rewards.smooth_min_speed_mps)
         self._partner_weights = self.partners.astype(np.float64)
-        self._buf = _StepBuffers(n)
+        self._buf = StepBuffers(n)
         self._payload = np.zeros((n, self.layout.payload_dim), dtype=np.float32)
         self._lane_flag = self.lane.astype(np.float32)
         self._limit_steps = round(cfg.episode.time_limit_s / self.dt_s)
@@ -208,13 +209,7 @@ class WorldBatch(EpisodeMixin):
         watched = np.zeros(self.V, dtype=bool)
         watched[self.agent_slots if len(self.agent_slots) else slice(None)] = True
         self._unwatched = np.tile(~watched, self.B)
-        self._started = False
-        # the step on fused numba kernels (cosim.world.fused); False: reference_step, the
-        # same results through the separate stages (kept for tests and profiling)
-        self.fused = True
-        self._fused = FusedStep(self)
 
-    # -- set-up ------------------------------------------------------------------------
     def _partner_matrix(self) -> np.ndarray:
         """(V, V) bool: v and u are V2V partners (a link either way) — for caring."""
         m = np.zeros((self.V, self.V), dtype=bool)
@@ -230,60 +225,6 @@ class WorldBatch(EpisodeMixin):
         if self.fused:
             return self._fused.step(agent_actions)
         return self.reference_step(agent_actions)
-
-    def reference_step(self, agent_actions: np.ndarray | None = None) -> StepResult:
-        """`step` through the separate stages (what the fused kernels must reproduce)."""
-        if not self._started:
-            raise RuntimeError("call reset() before step()")
-        acts = self._check_actions(agent_actions) if len(self.agent_slots) else None
-        self._retry_waiting()
-        racing = self.status == RACING
-        timed = self.status <= WAITING  # the clock runs for a car waiting to restart
-        # 1. agents' actions
-        steer = np.zeros(self.N)
-        throttle = np.zeros(self.N)
-        if acts is not None:
-            steer[self._agent_idx] = acts[..., 0].reshape(-1)
-            throttle[self._agent_idx] = acts[..., 1].reshape(-1)
-        # 2. drivers act on the previous snapshot
-        drv_idx = [g for g in self.drivers if racing[g]]
-        if drv_idx:
-            views = build_views(self, drv_idx)
-            out = np.clip(act_all([self.drivers[g] for g in drv_idx], views), -1.0, 1.0)
-            steer[drv_idx] = out[:, 0]
-            throttle[drv_idx] = out[:, 1]
-        # 3. dynamics
-        dynamics.step(
-            self.state,
-            steer,
-            throttle,
-            self.params,
-            self.dt_s,
-            self.cfg.physics.substeps,
-            active=racing,
-        )
-        # 4. SUMO (background traffic enters before the step)
-        self._push_to_sumo(racing)
-        if self.traffic.active:
-            self.traffic.step(self.steps * self.dt_s, self.rng)
-        self.sumo.step()
-        self.steps += 1
-        cars = self.sumo.read_cars()
-        if self._any_pending_readback:
-            self._readback_obstacles()
-        self.geometry.set_sumo_cars(cars)
-        # 5. projection and rays
-        self._project(racing)
-        self.geometry.update_vehicles(self.state, racing)
-        # 6. collisions, checkpoints, finish, rewards
-        lane_now = self._buf.lane
-        self.track.lane_of_into(self.s, self.d, lane_now)
-        crash = self.geometry.collisions(racing, lane_now)  # off the road = border crash
-        result = self._score(racing, timed, lane_now, crash)
-        # 7. V2V and observations
-        self._observe()
-        result.observation = self.observation.reshape(self.B, self.V, -1)
-        return result
 
     def _check_actions(self, actions: np.ndarray | None) -> np.ndarray:
         """The agents' actions as (B, A, 2) in [-1, 1]; ValueError for a bad shape, NaN, inf."""
@@ -328,76 +269,6 @@ class WorldBatch(EpisodeMixin):
             self.geometry.set_obstacles(int(w), boxes)
             self._pending_obstacle_readback[w] = False
         self._any_pending_readback = False
-
-    def _project(self, racing: np.ndarray) -> None:
-        """Track-relative (s, d) of every vehicle (non-racing ones have not moved)."""
-        pts = np.ascontiguousarray(self.state[:, dynamics.X : dynamics.Y + 1])
-        self.track.project_into(pts, self.hint, self.s, self.d)
-
-    def _score(
-        self, racing: np.ndarray, timed: np.ndarray, lane_now: np.ndarray, crash: np.ndarray
-    ) -> StepResult:
-        t, b = self.track, self._buf
-        terms = np.empty((self.N, len(rewards.TERMS)))
-        reward = np.empty(self.N)
-        any_finished = scoring.score_step(
-            self.V,
-            self.s,
-            racing,
-            timed,
-            lane_now,
-            self.lane,
-            crash,
-            t.gate_s_m,
-            t.finish_s_m,
-            self.last_gate,
-            self.best_s,
-            self.state,
-            self.prev_steer,
-            self._partner_weights,
-            self._weights,
-            self.dt_s,
-            self._smooth_rad,
-            self._smooth_min_speed_mps,
-            b.scratch,
-            b.own,
-            b.other,
-            b.finished,
-            terms,
-            self.term_sums,
-            reward,
-        )
-        finished_now = b.finished.copy()
-        for g in np.flatnonzero(finished_now) if any_finished else ():
-            self.status[g] = FINISHED
-            self.finish_step[g] = self.steps[self.world_of[g]]
-            self.sumo.remove_controlled(int(self.world_of[g]), self.names[self.slot_of[g]])
-        self._handle_crashes(crash)
-        done = np.empty(self.N, dtype=np.bool_)
-        truncated = np.empty(self.B, dtype=np.bool_)
-        over = np.empty(self.B, dtype=np.bool_)
-        scoring.episode_flags(
-            self.V,
-            self.status,
-            FINISHED,  # FINISHED or OUT
-            self._unwatched,
-            self.steps,
-            self._limit_steps,
-            done,
-            truncated,
-            over,
-        )
-        bv = (self.B, self.V)
-        return StepResult(
-            observation=self.observation,
-            reward=reward.reshape(bv),
-            terms=terms.reshape(*bv, -1),
-            done=done.reshape(bv),
-            crash=crash.reshape(bv),
-            finished_now=finished_now.reshape(bv),
-            truncated=truncated,
-            over=over,
-        )
 
     def _observe(self, first: bool = False, worlds: Sequence[int] | None = None) -> None:
         """Rays, V2V exchange and observation rows (only `worlds`' rows if given)."""

@@ -19,12 +19,13 @@ from cosim.observation import POSITION_SCALE_M
 from cosim.scene.track import PROJECT_WINDOW
 from cosim.sumo.vehicles import _FEW
 from cosim.world import step_kernels, step_state
+from cosim.world.reference import StepResult
 from cosim.world.status import FINISHED
 from cosim.world.step_state import FIELDS, StepState
 from cosim.world.views import build_views
 
 if TYPE_CHECKING:
-    from cosim.world.batch import StepResult, WorldBatch
+    from cosim.world.batch import WorldBatch
 
 _NO_ACTIONS = np.zeros(0)
 
@@ -33,8 +34,6 @@ class FusedStep:
     """The fused step of one `WorldBatch` and the scratch buffers it reuses."""
 
     def __init__(self, world: WorldBatch):
-        from cosim.world.batch import StepResult  # loaded: the world being built imports us
-
         w, n = world, world.N
         self.world = w
         self._result = StepResult
