@@ -9,7 +9,6 @@ An interrupted run (Ctrl-C, SIGTERM) saves its checkpoint; ``--resume`` continue
 
 from __future__ import annotations
 
-import csv
 import json
 import shutil
 import time
@@ -20,13 +19,12 @@ from typing import Any
 
 from tqdm import tqdm
 
-from agents.policy_io import PolicyWeights, load_policy, save_policy
+from agents.policy_io import PolicyWeights, load_policy
 from agents.provenance import git_commit, git_dirty, provenance, relative_path
 from agents.training.callbacks import (
     EPISODE_COLUMNS,
     CsvLog,
     StageCallback,
-    log_evaluation,
     save_atomic,
 )
 from agents.training.config import CurriculumConfig, StageConfig
@@ -35,15 +33,14 @@ from agents.training.imitation import run_dagger
 from agents.training.model import (
     ScaledReward,
     WarmupPPO,
-    export_weights,
     import_weights,
     make_model,
 )
+from agents.training.stage_eval import EVAL_SEED_OFFSET, StageEvaluation
 from agents.training.vec_env import BatchedVecEnv
 from cosim.scenario.loader import load_scenario
 
 REPO_ROOT = Path(__file__).resolve().parents[2]  # the checkout (manifests name paths from it)
-EVAL_SEED_OFFSET = 7  # evaluation races use seed curriculum.seed + this
 
 IMITATION_CSV = "imitation.csv"  # one row per DAgger iteration (its env steps: curves' x axis)
 IMITATION_EPISODES_CSV = "imitation_episodes.csv"  # episodes driven during imitation
@@ -55,15 +52,6 @@ IMITATION_COLUMNS = [
     "loss",
     "own_episodes",
     "clean_share",
-]
-EVAL_COLUMNS = [
-    "stage",
-    "timesteps",
-    "crash_free",
-    "crashed_laps",
-    "finished",
-    "accidents",
-    "mean_lap_time_s",
 ]
 
 
@@ -253,63 +241,10 @@ class CurriculumRunner:
         evaluator: Evaluator,
         state: dict[str, Any],
     ) -> StageOutcome:
-        act = self.cfg.ppo.activation
-        evals_csv = sdir / "evals.csv"
-
-        def evaluate(steps: int) -> bool:
-            cand = save_policy(sdir / "candidate.npz", export_weights(model, act))
-            state["pending_eval_steps"] = steps  # redone on resume if a stop cuts it short
-            res = evaluator.evaluate(
-                stage.eval_scenario,
-                {**dict.fromkeys(stage.learners, cand), **partners},  # one shared policy
-                stage.trainee,
-                stage.eval_laps,
-                EVAL_SEED_OFFSET + self.cfg.seed,
-                should_stop=self.should_stop,
-            )
-            if res is None:
-                self.log(f"  eval at {steps} steps stopped; it is redone on --resume")
-                return False
-            state.pop("pending_eval_steps", None)
-            new = not evals_csv.exists()
-            with evals_csv.open("a", newline="") as fh:
-                w = csv.writer(fh)
-                if new:
-                    w.writerow(EVAL_COLUMNS)
-                w.writerow(
-                    [
-                        stage.name,
-                        steps,
-                        res["crash_free"],
-                        res["crashed_laps"],
-                        res["finished"],
-                        res["accidents"],
-                        res["mean_lap_time_s"],
-                    ]
-                )
-            state["last_eval_steps"] = steps
-            if steps == 0:  # before any PPO update: the imitation result (or the start)
-                state["start_evaluation"] = {**res, "timesteps": 0}
-            log_evaluation(model, res)
-            best = state.get("best")
-            better = (
-                best is None
-                or res["crash_free"] > best["crash_free"]
-                or (
-                    res["crash_free"] == best["crash_free"]
-                    and (res["mean_lap_time_s"] or 1e9) < (best["mean_lap_time_s"] or 1e9)
-                )
-            )
-            if better:
-                shutil.copyfile(cand, sdir / "best.npz")
-                state["best"] = {**res, "timesteps": steps}
-                self._save_state(sdir, state)
-            self.log(
-                f"  eval at {steps} steps: {100 * res['crash_free']:.0f} % crash-free of "
-                f"{res['laps']} laps, mean lap {res['mean_lap_time_s']}"
-            )
-            return steps >= stage.min_ppo_steps and res["crash_free"] >= stage.promote_crash_free
-
+        evaluate = StageEvaluation(
+            self.cfg, stage, model, sdir, partners, evaluator, state,
+            self._save_state, self.should_stop, self.log,
+        )  # fmt: skip
         promoted = False
         if "best" not in state and model.num_timesteps == 0:
             evaluate(0)  # what imitation alone achieved
