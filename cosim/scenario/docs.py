@@ -8,7 +8,7 @@ import inspect
 import typing
 from pathlib import Path
 
-from cosim.scenario import schema, traffic_tables
+from cosim.scenario import placement_tables, schema, traffic_tables
 from cosim.scenario.validate import describe_schema
 
 _HEADER = """# Scenario file format
@@ -29,7 +29,8 @@ are at most 1e4 in size; a string is at most 1000 characters and an array at mos
 entries unless the key says less. Driver options whose name ends in `_path` (e.g.
 `model_path`) are files relative to the scenario file that sets them, as every path here.
 
-This page is generated from `cosim/scenario/schema.py` and `traffic_tables.py` by
+This page is generated from `cosim/scenario/schema.py`, `placement_tables.py` and
+`traffic_tables.py` by
 `python -m cosim.scenario.docs`; do not edit it by hand.
 """
 
@@ -63,9 +64,9 @@ def render() -> str:
         ("[v2v]", schema.V2VConfig),
         ("[rewards]", schema.RewardConfig),
         ("[episode]", schema.EpisodeConfig),
-        ("[start]", schema.StartConfig),
-        ("[obstacles]", schema.ObstacleConfig),
-        ("[[obstacles.placements]]", schema.ObstaclePlacement),
+        ("[start]", placement_tables.StartConfig),
+        ("[obstacles]", placement_tables.ObstacleConfig),
+        ("[[obstacles.placements]]", placement_tables.ObstaclePlacement),
         ("[[vehicles]]", schema.VehicleConfig),
         ("[traffic]", traffic_tables.TrafficConfig),
         ("[[traffic.vtypes]]", traffic_tables.VehicleTypeConfig),

@@ -23,7 +23,7 @@ from functools import lru_cache
 import numpy as np
 
 from cosim.errors import ConfigError
-from cosim.scenario.schema import ObstacleConfig, StartConfig
+from cosim.scenario.placement_tables import ObstacleConfig, StartConfig
 
 HELDOUT_SEED = 20_240_613  # fixed: the held-out layouts are the same for every user
 VALIDATION_SEED = 20_251_217  # fixed, a separate stream: the validation layouts

@@ -37,7 +37,7 @@ def test_slots_leave_out_blocked_spans() -> None:
 
 
 def test_count_range_and_lanes_drawn() -> None:
-    from cosim.scenario.schema import ObstacleConfig
+    from cosim.scenario.placement_tables import ObstacleConfig
 
     oc = ObstacleConfig(placement="course", count=0, max_count=4, min_gap_m=10.0)
     slots = Slots(20.0, 400.0, ((), ()))

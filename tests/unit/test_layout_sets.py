@@ -12,7 +12,7 @@ from conftest import REPO
 from agents.cli import main
 from agents.training.config import load_curriculum
 from cosim.scenario.loader import load_scenario
-from cosim.scenario.schema import ObstacleConfig
+from cosim.scenario.placement_tables import ObstacleConfig
 from cosim.world.layout import (
     HELDOUT_SEED,
     VALIDATION_SEED,
