@@ -196,20 +196,7 @@ def convert(tp: Any, value: Any, ctx: Context, path: str, meta: Mapping[str, Any
     if tp is Any:
         return _freeze(value)
     if origin in (Union, types.UnionType):
-        if value is None and type(None) in args:
-            return None
-        choices = [a for a in args if a is not type(None)]
-        if len(choices) == 1:  # X | None: X's own error, with its field path
-            return convert(choices[0], value, ctx, path, meta)
-        errors = []
-        for arg in args:
-            if arg is type(None):
-                continue
-            try:
-                return convert(arg, value, ctx, path, meta)
-            except ConfigError as err:
-                errors.append(err.problem)
-        raise ctx.fail(path, " or ".join(dict.fromkeys(errors)))
+        return _convert_union(args, value, ctx, path, meta)
     if origin is Literal:
         if value not in args or isinstance(value, bool) != any(isinstance(a, bool) for a in args):
             choices = ", ".join(repr(a) for a in args)
@@ -220,29 +207,7 @@ def convert(tp: Any, value: Any, ctx: Context, path: str, meta: Mapping[str, Any
             raise ctx.fail(path, f"must be a table, got {_describe(value)}")
         return build(tp, value, ctx, path)
     if origin is tuple:
-        if not isinstance(value, list):
-            raise ctx.fail(path, f"must be an array, got {_describe(value)}")
-        if len(value) > (meta.get("max_len") or MAX_ITEMS):
-            n_max = meta.get("max_len") or MAX_ITEMS
-            raise ctx.fail(path, f"takes at most {n_max} entries, got {len(value)}")
-        if len(args) == 2 and args[1] is Ellipsis:
-            items = [convert(args[0], v, ctx, _join(path, i), {}) for i, v in enumerate(value)]
-        else:
-            if len(value) != len(args):
-                raise ctx.fail(path, f"must be an array of {len(args)} values, got {len(value)}")
-            items = [
-                convert(a, v, ctx, _join(path, i), {})
-                for i, (a, v) in enumerate(zip(args, value, strict=True))
-            ]
-        n_min, n_max = meta.get("min_len"), meta.get("max_len") or MAX_ITEMS
-        if n_min is not None and len(items) < n_min:
-            raise ctx.fail(path, f"needs at least {n_min} entries, got {len(items)}")
-        if n_max is not None and len(items) > n_max:
-            raise ctx.fail(path, f"takes at most {n_max} entries, got {len(items)}")
-        for i, item in enumerate(items):
-            if isinstance(item, (int, float)) and not isinstance(item, bool):
-                _check_bounds(item, meta, ctx, _join(path, i))
-        return tuple(items)
+        return _convert_tuple(args, value, ctx, path, meta)
     if origin is dict or tp is dict:
         if not isinstance(value, dict):
             raise ctx.fail(path, f"must be a table, got {_describe(value)}")
@@ -264,38 +229,97 @@ def convert(tp: Any, value: Any, ctx: Context, path: str, meta: Mapping[str, Any
         _check_bounds(float(value), meta, ctx, path)
         return float(value)
     if tp is str:
-        if not isinstance(value, str):
-            raise ctx.fail(path, f"must be a string, got {_describe(value)}")
-        n_max = meta.get("max_len") or MAX_STR
-        if len(value) > n_max:
-            raise ctx.fail(
-                path, f"must be at most {n_max} characters, got {len(value)} ({clip(value)})"
-            )
-        pat = meta.get("pattern")
-        if pat and not re.fullmatch(pat, value):
-            raise ctx.fail(path, f"{clip(value)} does not match the pattern {pat}")
-        return value
+        return _convert_str(value, ctx, path, meta)
     if tp is Path:
-        if not isinstance(value, str) or not value:
-            raise ctx.fail(path, f"must be a file path string, got {_describe(value)}")
-        if len(value) > 4096 or "\0" in value:
-            raise ctx.fail(path, f"is not a usable file path: {clip(value)}")
-        try:
-            resolved = (ctx.base_of(path) / value).resolve()
-        except (OSError, RuntimeError) as err:  # a symlink loop
-            why = f"{clip(value, quote=False)} cannot be read ({clip(err)})"
-            raise ctx.fail(path, why) from None
-        problem = file_problem(resolved)
-        if problem == "file not found":
-            found = _bundled_file(value)  # a bundled network or scenario by name
-            if found is not None:
-                return found
-            shown, looked = clip(value, quote=False), clip(resolved, 300)
-            raise ctx.fail(path, f"file not found: {shown} (looked for {looked})")
-        if problem:
-            raise ctx.fail(path, f"{clip(value, quote=False)} {problem}")
-        return resolved
+        return _convert_path(value, ctx, path)
     raise TypeError(f"validator does not know the annotation {tp!r} at {path}")
+
+
+def _convert_union(
+    args: tuple[Any, ...], value: Any, ctx: Context, path: str, meta: Mapping[str, Any]
+) -> Any:
+    """`value` as the first member of a union that takes it (None for ``X | None``)."""
+    if value is None and type(None) in args:
+        return None
+    choices = [a for a in args if a is not type(None)]
+    if len(choices) == 1:  # X | None: X's own error, with its field path
+        return convert(choices[0], value, ctx, path, meta)
+    errors = []
+    for arg in args:
+        if arg is type(None):
+            continue
+        try:
+            return convert(arg, value, ctx, path, meta)
+        except ConfigError as err:
+            errors.append(err.problem)
+    raise ctx.fail(path, " or ".join(dict.fromkeys(errors)))
+
+
+def _convert_tuple(
+    args: tuple[Any, ...], value: Any, ctx: Context, path: str, meta: Mapping[str, Any]
+) -> tuple:
+    """An array as a tuple: ``tuple[X, ...]`` or fixed-length, entry counts and bounds checked."""
+    if not isinstance(value, list):
+        raise ctx.fail(path, f"must be an array, got {_describe(value)}")
+    if len(value) > (meta.get("max_len") or MAX_ITEMS):
+        n_max = meta.get("max_len") or MAX_ITEMS
+        raise ctx.fail(path, f"takes at most {n_max} entries, got {len(value)}")
+    if len(args) == 2 and args[1] is Ellipsis:
+        items = [convert(args[0], v, ctx, _join(path, i), {}) for i, v in enumerate(value)]
+    else:
+        if len(value) != len(args):
+            raise ctx.fail(path, f"must be an array of {len(args)} values, got {len(value)}")
+        items = [
+            convert(a, v, ctx, _join(path, i), {})
+            for i, (a, v) in enumerate(zip(args, value, strict=True))
+        ]
+    n_min, n_max = meta.get("min_len"), meta.get("max_len") or MAX_ITEMS
+    if n_min is not None and len(items) < n_min:
+        raise ctx.fail(path, f"needs at least {n_min} entries, got {len(items)}")
+    if n_max is not None and len(items) > n_max:
+        raise ctx.fail(path, f"takes at most {n_max} entries, got {len(items)}")
+    for i, item in enumerate(items):
+        if isinstance(item, (int, float)) and not isinstance(item, bool):
+            _check_bounds(item, meta, ctx, _join(path, i))
+    return tuple(items)
+
+
+def _convert_str(value: Any, ctx: Context, path: str, meta: Mapping[str, Any]) -> str:
+    """A string within its length limit and pattern."""
+    if not isinstance(value, str):
+        raise ctx.fail(path, f"must be a string, got {_describe(value)}")
+    n_max = meta.get("max_len") or MAX_STR
+    if len(value) > n_max:
+        raise ctx.fail(
+            path, f"must be at most {n_max} characters, got {len(value)} ({clip(value)})"
+        )
+    pat = meta.get("pattern")
+    if pat and not re.fullmatch(pat, value):
+        raise ctx.fail(path, f"{clip(value)} does not match the pattern {pat}")
+    return value
+
+
+def _convert_path(value: Any, ctx: Context, path: str) -> Path:
+    """A readable file relative to the file that sets it, or a bundled one by name."""
+    if not isinstance(value, str) or not value:
+        raise ctx.fail(path, f"must be a file path string, got {_describe(value)}")
+    if len(value) > 4096 or "\0" in value:
+        raise ctx.fail(path, f"is not a usable file path: {clip(value)}")
+    try:
+        resolved = (ctx.base_of(path) / value).resolve()
+    except (OSError, RuntimeError) as err:  # a symlink loop
+        why = f"{clip(value, quote=False)} cannot be read ({clip(err)})"
+        raise ctx.fail(path, why) from None
+    problem = file_problem(resolved)
+    if problem == "file not found":
+        found = _bundled_file(value)  # a bundled network or scenario by name
+        if found is not None:
+            return found
+        shown, looked = clip(value, quote=False), clip(resolved, 300)
+        raise ctx.fail(path, f"file not found: {shown} (looked for {looked})")
+    if problem:
+        raise ctx.fail(path, f"{clip(value, quote=False)} {problem}")
+    return resolved
 
 
 def _freeze(value: Any) -> Any:

@@ -31,6 +31,78 @@ PROJECT_WINDOW = 50  # local projection search: segments either side of the hint
 FRAME_MARGIN_M = 2.0  # the frame turns no tighter than the half road width + this [m]
 
 
+def _lane_chains(net: Any, edges: list, n_lanes: int) -> tuple[list, tuple]:
+    """Each of the route's first `n_lanes` lanes as one chained line with widths, and the
+    top (leftmost) lane of every edge chained likewise (the left border follows it)."""
+    chains = [chain_pieces(lane_pieces(net, edges, lambda e, k=k: k)) for k in range(n_lanes)]
+    top_pieces = lane_pieces(net, edges, lambda e: e.getLaneNumber() - 1)
+    uniform = all(e.getLaneNumber() == n_lanes for e in edges)
+    top = chains[-1] if uniform else chain_pieces(top_pieces)
+    return chains, top
+
+
+def _checked_route(route: Sequence[str]) -> tuple[str, ...]:
+    """The route as a tuple of edge ids (ValueError for one string)."""
+    if isinstance(route, str):
+        raise ValueError("route must be a sequence of edge ids, not one string")
+    return tuple(str(r) for r in route)
+
+
+def _check_spacings(
+    resolution_m: float, gate_spacing_m: float, start_s_m: float, finish_from_end_m: float
+) -> None:
+    """ValueError unless the spacings are finite and > 0 and the distances finite and >= 0."""
+    for name, val in (("resolution_m", resolution_m), ("gate_spacing_m", gate_spacing_m)):
+        if not (math.isfinite(val) and val > 0):
+            raise ValueError(f"{name} must be finite and > 0, got {val}")
+    for name, val in (("start_s_m", start_s_m), ("finish_from_end_m", finish_from_end_m)):
+        if not (math.isfinite(val) and val >= 0):
+            raise ValueError(f"{name} must be finite and >= 0, got {val}")
+
+
+def _lanes_on_grid(
+    chains: list, ref: np.ndarray, s: np.ndarray, nrm: np.ndarray, step: float, dense_step: float
+) -> tuple[list, list, list, list, list]:
+    """Per lane on the frame's grid: offsets d, widths, centres, curvature, unwrapped yaw."""
+    offsets, widths, centres, curv, lane_yaw = [], [], [], [], []
+    for line, wid in chains:
+        pts = _dense(line, dense_step)
+        seg_w = np.interp(
+            geo.arc_length(pts), geo.arc_length(line)[:-1], wid
+        )  # width at each dense point (from its segment)
+        d_k, w_k = _on_grid(ref, s, nrm, pts, seg_w)
+        c_k = proj.point_at(ref, s, s, d_k, normals=nrm)
+        offsets.append(d_k)
+        widths.append(w_k)
+        centres.append(c_k)
+        curv.append(lines.line_curvature(c_k, step))
+        lane_yaw.append(np.unwrap(geo.headings(c_k)))
+    return offsets, widths, centres, curv, lane_yaw
+
+
+def _borders_on_grid(
+    line0: np.ndarray,
+    w0: np.ndarray,
+    top: tuple,
+    ref: np.ndarray,
+    s: np.ndarray,
+    nrm: np.ndarray,
+    dense_step: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The road borders on the grid: d of the right and left one, their points, all segments."""
+    right = lines.offset_mitered(line0, -w0 / 2.0)
+    left = lines.offset_mitered(top[0], top[1] / 2.0)
+    (d_right,) = _on_grid(ref, s, nrm, _dense(right, dense_step))
+    (d_left,) = _on_grid(ref, s, nrm, _dense(left, dense_step))
+    right_b = proj.point_at(ref, s, s, d_right, normals=nrm)
+    left_b = proj.point_at(ref, s, s, d_left, normals=nrm)
+    caps = np.array([[*right_b[0], *left_b[0]], [*right_b[-1], *left_b[-1]]])
+    segs = np.concatenate(
+        [geo.polyline_to_segments(right_b), geo.polyline_to_segments(left_b), caps]
+    )
+    return d_right, d_left, right_b, left_b, segs
+
+
 def _dense(poly: np.ndarray, step_m: float) -> np.ndarray:
     """poly with points inserted so that none are more than step_m apart (vertices kept)."""
     seg = np.hypot(*np.diff(poly, axis=0).T)
@@ -112,24 +184,14 @@ class Track:
         <= resolution_m [m]. Raises NetworkError for a bad file or route, ValueError for
         bad numbers.
         """
-        if isinstance(route, str):
-            raise ValueError("route must be a sequence of edge ids, not one string")
-        route = tuple(str(r) for r in route)
-        for name, val in (("resolution_m", resolution_m), ("gate_spacing_m", gate_spacing_m)):
-            if not (math.isfinite(val) and val > 0):
-                raise ValueError(f"{name} must be finite and > 0, got {val}")
-        for name, val in (("start_s_m", start_s_m), ("finish_from_end_m", finish_from_end_m)):
-            if not (math.isfinite(val) and val >= 0):
-                raise ValueError(f"{name} must be finite and >= 0, got {val}")
+        route = _checked_route(route)
+        _check_spacings(resolution_m, gate_spacing_m, start_s_m, finish_from_end_m)
         path = Path(net_file)
         net = read_net(path)
         edges = route_edges(net, path, route)
         n_lanes = min(e.getLaneNumber() for e in edges)
 
-        chains = [chain_pieces(lane_pieces(net, edges, lambda e, k=k: k)) for k in range(n_lanes)]
-        top_pieces = lane_pieces(net, edges, lambda e: e.getLaneNumber() - 1)
-        uniform = all(e.getLaneNumber() == n_lanes for e in edges)
-        top = chains[-1] if uniform else chain_pieces(top_pieces)
+        chains, top = _lane_chains(net, edges, n_lanes)
         line0, w0 = chains[0]
         raw_ref = lines.offset_mitered(line0, w0 / 2.0) if n_lanes >= 2 else line0
         # the (s, d) frame: the divider, rounded where it turns tighter than the road is wide
@@ -149,28 +211,11 @@ class Track:
         step = length / (len(s) - 1)
         dense_step = min(resolution_m, 0.25)
 
-        offsets, widths, centres, curv, lane_yaw = [], [], [], [], []
-        for line, wid in chains:
-            pts = _dense(line, dense_step)
-            seg_w = np.interp(
-                geo.arc_length(pts), geo.arc_length(line)[:-1], wid
-            )  # width at each dense point (from its segment)
-            d_k, w_k = _on_grid(ref, s, nrm, pts, seg_w)
-            c_k = proj.point_at(ref, s, s, d_k, normals=nrm)
-            offsets.append(d_k)
-            widths.append(w_k)
-            centres.append(c_k)
-            curv.append(lines.line_curvature(c_k, step))
-            lane_yaw.append(np.unwrap(geo.headings(c_k)))
-        right = lines.offset_mitered(line0, -w0 / 2.0)
-        left = lines.offset_mitered(top[0], top[1] / 2.0)
-        (d_right,) = _on_grid(ref, s, nrm, _dense(right, dense_step))
-        (d_left,) = _on_grid(ref, s, nrm, _dense(left, dense_step))
-        right_b = proj.point_at(ref, s, s, d_right, normals=nrm)
-        left_b = proj.point_at(ref, s, s, d_left, normals=nrm)
-        caps = np.array([[*right_b[0], *left_b[0]], [*right_b[-1], *left_b[-1]]])
-        segs = np.concatenate(
-            [geo.polyline_to_segments(right_b), geo.polyline_to_segments(left_b), caps]
+        offsets, widths, centres, curv, lane_yaw = _lanes_on_grid(
+            chains, ref, s, nrm, step, dense_step
+        )
+        d_right, d_left, right_b, left_b, segs = _borders_on_grid(
+            line0, w0, top, ref, s, nrm, dense_step
         )
         n_gates = math.floor((finish - start_s_m) / gate_spacing_m + 1e-9)
         gates = start_s_m + gate_spacing_m * np.arange(1, n_gates + 1)
