@@ -55,10 +55,10 @@ def sumo_angle_deg_to_yaw(angle_deg: ArrayLike) -> float | FloatArray:
     return wrap_angle_rad(np.radians(90.0 - np.asarray(angle_deg, dtype=np.float64)))
 
 
-def centre_to_front_bumper(
-    x: ArrayLike, y: ArrayLike, yaw: ArrayLike, length_m: ArrayLike
+def _along_yaw(
+    x: ArrayLike, y: ArrayLike, yaw: ArrayLike, length_m: ArrayLike, sign: float
 ) -> tuple[float, float] | tuple[FloatArray, FloatArray]:
-    """Body-centre position [m] and yaw [rad] -> front-bumper centre [m] (SUMO's point)."""
+    """(x, y) moved half a vehicle length along yaw (sign +1) or against it (sign -1)."""
     if (
         isinstance(x, _SCALAR) and isinstance(y, _SCALAR)
         and isinstance(yaw, _SCALAR) and isinstance(length_m, _SCALAR)
@@ -67,32 +67,26 @@ def centre_to_front_bumper(
         if not 0.0 <= half < math.inf:
             raise _bad_length(length_m)
         a = float(yaw)
-        return float(x) + half * math.cos(a), float(y) + half * math.sin(a)
+        return float(x) + sign * (half * math.cos(a)), float(y) + sign * (half * math.sin(a))
     half = _half_lengths(length_m)
     yaw_a = np.asarray(yaw, dtype=np.float64)
-    xf = np.asarray(x, dtype=np.float64) + half * np.cos(yaw_a)
-    yf = np.asarray(y, dtype=np.float64) + half * np.sin(yaw_a)
-    return xf, yf
+    xs = np.asarray(x, dtype=np.float64) + sign * (half * np.cos(yaw_a))
+    ys = np.asarray(y, dtype=np.float64) + sign * (half * np.sin(yaw_a))
+    return xs, ys
+
+
+def centre_to_front_bumper(
+    x: ArrayLike, y: ArrayLike, yaw: ArrayLike, length_m: ArrayLike
+) -> tuple[float, float] | tuple[FloatArray, FloatArray]:
+    """Body-centre position [m] and yaw [rad] -> front-bumper centre [m] (SUMO's point)."""
+    return _along_yaw(x, y, yaw, length_m, 1.0)
 
 
 def front_bumper_to_centre(
     xf: ArrayLike, yf: ArrayLike, yaw: ArrayLike, length_m: ArrayLike
 ) -> tuple[float, float] | tuple[FloatArray, FloatArray]:
     """Front-bumper centre [m] (SUMO's point) and yaw [rad] -> body-centre position [m]."""
-    if (
-        isinstance(xf, _SCALAR) and isinstance(yf, _SCALAR)
-        and isinstance(yaw, _SCALAR) and isinstance(length_m, _SCALAR)
-    ):  # fmt: skip
-        half = 0.5 * float(length_m)
-        if not 0.0 <= half < math.inf:
-            raise _bad_length(length_m)
-        a = float(yaw)
-        return float(xf) - half * math.cos(a), float(yf) - half * math.sin(a)
-    half = _half_lengths(length_m)
-    yaw_a = np.asarray(yaw, dtype=np.float64)
-    x = np.asarray(xf, dtype=np.float64) - half * np.cos(yaw_a)
-    y = np.asarray(yf, dtype=np.float64) - half * np.sin(yaw_a)
-    return x, y
+    return _along_yaw(xf, yf, yaw, length_m, -1.0)
 
 
 def pose_to_sumo(

@@ -258,6 +258,17 @@ class WorldBatch(EpisodeMixin, ReferenceStepMixin):
             ids, self.world_of[idx], st[:, dynamics.X], st[:, dynamics.Y], st[:, dynamics.YAW]
         )
 
+    def _advance_sumo(self) -> None:
+        """Background traffic enters, SUMO steps, its cars (and new obstacles) are read back."""
+        if self.traffic.active:
+            self.traffic.step(self.steps * self.dt_s, self.rng)
+        self.sumo.step()
+        self.steps += 1
+        cars = self.sumo.read_cars()
+        if self._any_pending_readback:
+            self._readback_obstacles()
+        self.geometry.set_sumo_cars(cars)
+
     def _readback_obstacles(self) -> None:
         for w in np.flatnonzero(self._pending_obstacle_readback):
             poses = self.sumo.obstacle_poses(int(w))

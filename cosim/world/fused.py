@@ -131,14 +131,7 @@ class FusedStep:
         if not do_dynamics:
             bad = self._drive(racing)
         self._push(racing, bad)
-        if w.traffic.active:
-            w.traffic.step(w.steps * w.dt_s, w.rng)
-        w.sumo.step()
-        w.steps += 1
-        cars = w.sumo.read_cars()
-        if w._any_pending_readback:
-            w._readback_obstacles()
-        w.geometry.set_sumo_cars(cars)
+        w._advance_sumo()
         return self._after_sumo()
 
     def _actions(self, agent_actions: Any) -> np.ndarray:

@@ -85,14 +85,7 @@ class ReferenceStepMixin:
         )
         # 4. SUMO (background traffic enters before the step)
         self._push_to_sumo(racing)
-        if self.traffic.active:
-            self.traffic.step(self.steps * self.dt_s, self.rng)
-        self.sumo.step()
-        self.steps += 1
-        cars = self.sumo.read_cars()
-        if self._any_pending_readback:
-            self._readback_obstacles()
-        self.geometry.set_sumo_cars(cars)
+        self._advance_sumo()
         # 5. projection and rays
         self._project(racing)
         self.geometry.update_vehicles(self.state, racing)
