@@ -203,10 +203,7 @@ def check_collisions(
         hit_static,
         hit_rect,
     )
-    if code == 1:
-        raise ValueError(f"corners[{index}] contain NaN or inf")
-    if code == 2:
-        raise ValueError(f"rect_corners[{index}] contain NaN or inf")
+    _raise_bad_input(code, index)
     return hit_static, hit_rect
 
 
@@ -238,6 +235,11 @@ def collide_into(
         out_static,
         out_rect,
     )
+    _raise_bad_input(code, index)
+
+
+def _raise_bad_input(code: int, index: int) -> None:
+    """ValueError for the collision kernel's error (code 1: vehicle corners, 2: rectangles)."""
     if code:
         what = "corners" if code == 1 else "rect_corners"
         raise ValueError(f"{what}[{index}] contain NaN or inf")

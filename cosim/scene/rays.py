@@ -346,12 +346,7 @@ def cast_rays(
         out_dist,
         out_hit,
     )
-    if code == 1:
-        raise ValueError(f"origin/yaw of vehicle {index} is NaN or inf")
-    if code == 2:
-        raise ValueError(f"rect_corners[{index}] contain NaN or inf")
-    if code == 3:
-        raise ValueError(f"angles_rad[{index}] is NaN or inf")
+    _raise_bad_input(code, index)
     return out_dist, out_hit
 
 
@@ -390,7 +385,14 @@ def cast_rays_into(
         out_dist,
         out_hit,
     )
-    if code:
-        what = {1: "origin/yaw of vehicle", 2: "rect_corners", 3: "angles_rad"}[code]
-        raise ValueError(f"{what} [{index}] is NaN or inf")
+    _raise_bad_input(code, index)
 
+
+def _raise_bad_input(code: int, index: int) -> None:
+    """ValueError for the ray kernel's error (1: a vehicle's pose, 2: rectangles, 3: angles)."""
+    if code == 1:
+        raise ValueError(f"origin/yaw of vehicle {index} is NaN or inf")
+    if code == 2:
+        raise ValueError(f"rect_corners[{index}] contain NaN or inf")
+    if code == 3:
+        raise ValueError(f"angles_rad[{index}] is NaN or inf")
