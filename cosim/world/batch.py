@@ -46,7 +46,7 @@ from cosim.world.draws import WorldDraw
 from cosim.world.episodes import EpisodeMixin
 from cosim.world.fused import FusedStep
 from cosim.world.reference import ReferenceStepMixin, StepBuffers, StepResult
-from cosim.world.status import RACING
+from cosim.world.status import FINISHED, RACING
 
 LANE_FLAG = {"right": 0, "left": 1}
 
@@ -268,6 +268,13 @@ class WorldBatch(EpisodeMixin, ReferenceStepMixin):
         if self._any_pending_readback:
             self._readback_obstacles()
         self.geometry.set_sumo_cars(cars)
+
+    def _mark_finished(self, finished_now: np.ndarray) -> None:
+        """Vehicles that crossed the finish this step: their finish step, out of SUMO."""
+        for g in np.flatnonzero(finished_now):
+            self.status[g] = FINISHED
+            self.finish_step[g] = self.steps[self.world_of[g]]
+            self.sumo.remove_controlled(int(self.world_of[g]), self.names[self.slot_of[g]])
 
     def _readback_obstacles(self) -> None:
         for w in np.flatnonzero(self._pending_obstacle_readback):

@@ -36,7 +36,6 @@ class FusedStep:
     def __init__(self, world: WorldBatch):
         w, n = world, world.N
         self.world = w
-        self._result = StepResult
         self.steer = np.zeros(n)
         self.throttle = np.zeros(n)
         self.racing = np.zeros(n, dtype=np.bool_)
@@ -186,26 +185,16 @@ class FusedStep:
             raise ValueError(f"{what}[{index}] contain NaN or inf")
         finished_now = w._buf.finished.copy()
         if any_finished:
-            for g in np.flatnonzero(finished_now):
-                w.status[g] = FINISHED
-                w.finish_step[g] = w.steps[w.world_of[g]]
-                w.sumo.remove_controlled(int(w.world_of[g]), w.names[w.slot_of[g]])
+            w._mark_finished(finished_now)
         if any_crash:
             w._handle_crashes(crash)
         done = np.empty(n, dtype=np.bool_)
         truncated = np.empty(w.B, dtype=np.bool_)
         over = np.empty(w.B, dtype=np.bool_)
         self._observe(done, truncated, over)
-        bv = (w.B, w.V)
-        return self._result(
-            observation=w.observation.reshape(w.B, w.V, -1),
-            reward=reward.reshape(bv),
-            terms=terms.reshape(*bv, -1),
-            done=done.reshape(bv),
-            crash=crash.reshape(bv),
-            finished_now=finished_now.reshape(bv),
-            truncated=truncated,
-            over=over,
+        obs = w.observation.reshape(w.B, w.V, -1)
+        return StepResult.from_flat(
+            w.B, w.V, obs, reward, terms, done, crash, finished_now, truncated, over
         )
 
     def _observe(self, done: np.ndarray, truncated: np.ndarray, over: np.ndarray) -> None:

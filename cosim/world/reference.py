@@ -32,6 +32,33 @@ class StepResult:
     truncated: np.ndarray  # (B,) bool: time limit reached
     over: np.ndarray  # (B,) bool: the world's episode has ended
 
+    @classmethod
+    def from_flat(
+        cls,
+        n_worlds: int,
+        n_vehicles: int,
+        observation: np.ndarray,
+        reward: np.ndarray,
+        terms: np.ndarray,
+        done: np.ndarray,
+        crash: np.ndarray,
+        finished_now: np.ndarray,
+        truncated: np.ndarray,
+        over: np.ndarray,
+    ) -> StepResult:
+        """The result from the step's flat per-vehicle (N, ...) arrays (`observation` as given)."""
+        bv = (n_worlds, n_vehicles)
+        return cls(
+            observation=observation,
+            reward=reward.reshape(bv),
+            terms=terms.reshape(*bv, -1),
+            done=done.reshape(bv),
+            crash=crash.reshape(bv),
+            finished_now=finished_now.reshape(bv),
+            truncated=truncated,
+            over=over,
+        )
+
 
 class StepBuffers:
     """Per-step scratch arrays of the scoring stage, allocated once."""
@@ -138,10 +165,8 @@ class ReferenceStepMixin:
             reward,
         )
         finished_now = b.finished.copy()
-        for g in np.flatnonzero(finished_now) if any_finished else ():
-            self.status[g] = FINISHED
-            self.finish_step[g] = self.steps[self.world_of[g]]
-            self.sumo.remove_controlled(int(self.world_of[g]), self.names[self.slot_of[g]])
+        if any_finished:
+            self._mark_finished(finished_now)
         self._handle_crashes(crash)
         done = np.empty(self.N, dtype=np.bool_)
         truncated = np.empty(self.B, dtype=np.bool_)
@@ -157,14 +182,15 @@ class ReferenceStepMixin:
             truncated,
             over,
         )
-        bv = (self.B, self.V)
-        return StepResult(
-            observation=self.observation,
-            reward=reward.reshape(bv),
-            terms=terms.reshape(*bv, -1),
-            done=done.reshape(bv),
-            crash=crash.reshape(bv),
-            finished_now=finished_now.reshape(bv),
-            truncated=truncated,
-            over=over,
+        return StepResult.from_flat(
+            self.B,
+            self.V,
+            self.observation,
+            reward,
+            terms,
+            done,
+            crash,
+            finished_now,
+            truncated,
+            over,
         )
