@@ -10,10 +10,11 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
-from importlib import metadata
 from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 import numpy as np
+
+from cosim.plugins import load_plugins
 
 if TYPE_CHECKING:
     from cosim.scene.track import Track
@@ -79,7 +80,6 @@ class _Entry:
 
 
 _REGISTRY: dict[str, _Entry] = {}
-_PLUGINS_LOADED = False
 
 
 def register_driver(name: str, factory: DriverFactory, *, description: str) -> None:
@@ -92,18 +92,9 @@ def register_driver(name: str, factory: DriverFactory, *, description: str) -> N
     _REGISTRY[name] = _Entry(factory, description)
 
 
-def _load_plugins() -> None:
-    global _PLUGINS_LOADED
-    if _PLUGINS_LOADED:
-        return
-    _PLUGINS_LOADED = True
-    for ep in metadata.entry_points(group="coopdrive.drivers"):
-        ep.load()()
-
-
 def available_drivers() -> dict[str, str]:
     """Registered driver names with their one-line descriptions."""
-    _load_plugins()
+    load_plugins("coopdrive.drivers")
     return {name: e.description for name, e in sorted(_REGISTRY.items())}
 
 
@@ -114,7 +105,7 @@ def has_driver(name: str) -> bool:
 
 def make_driver(name: str, options: Mapping[str, Any]) -> Driver:
     """Build the driver registered as `name` with `options` (KeyError if unknown)."""
-    _load_plugins()
+    load_plugins("coopdrive.drivers")
     if name not in _REGISTRY:
         known = ", ".join(sorted(_REGISTRY)) or "none"
         raise KeyError(f"unknown driver {name!r}; registered drivers: {known}")

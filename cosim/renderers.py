@@ -9,10 +9,11 @@ only defines what a renderer is and finds implementations by name through the
 from __future__ import annotations
 
 from collections.abc import Callable
-from importlib import metadata
 from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
 import numpy as np
+
+from cosim.plugins import load_plugins
 
 if TYPE_CHECKING:
     from cosim.world.batch import WorldBatch
@@ -38,7 +39,6 @@ RendererFactory = Callable[[tuple[int, int]], EnvRenderer]
 """Builds a renderer for frames of (width, height) pixels."""
 
 _REGISTRY: dict[str, RendererFactory] = {}
-_PLUGINS_LOADED = False
 
 
 def register_renderer(name: str, factory: RendererFactory) -> None:
@@ -46,18 +46,9 @@ def register_renderer(name: str, factory: RendererFactory) -> None:
     _REGISTRY[name] = factory
 
 
-def _load_plugins() -> None:
-    global _PLUGINS_LOADED
-    if _PLUGINS_LOADED:
-        return
-    _PLUGINS_LOADED = True
-    for ep in metadata.entry_points(group="coopdrive.renderers"):
-        ep.load()()
-
-
 def make_renderer(size: tuple[int, int], name: str = DEFAULT) -> EnvRenderer:
     """A renderer registered as `name`; RuntimeError if none is installed."""
-    _load_plugins()
+    load_plugins("coopdrive.renderers")
     if name not in _REGISTRY:
         raise RuntimeError(
             f"no renderer {name!r} is registered (install coopdrive with its agents package); "
