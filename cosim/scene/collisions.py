@@ -203,7 +203,7 @@ def check_collisions(
         hit_static,
         hit_rect,
     )
-    _raise_bad_input(code, index)
+    raise_collision_error(code, index)
     return hit_static, hit_rect
 
 
@@ -235,11 +235,11 @@ def collide_into(
         out_static,
         out_rect,
     )
-    _raise_bad_input(code, index)
+    raise_collision_error(code, index)
 
 
-def _raise_bad_input(code: int, index: int) -> None:
-    """ValueError for the collision kernel's error (code 1: vehicle corners, 2: rectangles)."""
+def raise_collision_error(code: int, index: int) -> None:
+    """ValueError for a collision kernel's error code (1: vehicle corners, 2: rectangles)."""
     if code:
         what = "corners" if code == 1 else "rect_corners"
         raise ValueError(f"{what}[{index}] contain NaN or inf")

@@ -16,6 +16,7 @@ import numpy as np
 from cosim import rewards
 from cosim.drivers import act_all
 from cosim.observation import POSITION_SCALE_M
+from cosim.scene.collisions import raise_collision_error
 from cosim.scene.track import PROJECT_WINDOW
 from cosim.sumo.vehicles import _FEW
 from cosim.world import step_kernels, step_state
@@ -180,9 +181,7 @@ class FusedStep:
         any_finished, any_crash, err, index = step_state.post(
             st, len(w.geometry._all[0]), crash, terms, reward
         )
-        if err:
-            what = "corners" if err == 1 else "rect_corners"
-            raise ValueError(f"{what}[{index}] contain NaN or inf")
+        raise_collision_error(err, index)
         finished_now = w._buf.finished.copy()
         if any_finished:
             w._mark_finished(finished_now)
