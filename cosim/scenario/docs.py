@@ -5,11 +5,12 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import inspect
+import types
 import typing
 from pathlib import Path
+from typing import Any, Literal, Union
 
 from cosim.scenario import placement_tables, schema, traffic_tables
-from cosim.scenario.validate import describe_schema
 
 _HEADER = """# Scenario file format
 
@@ -33,6 +34,48 @@ This page is generated from `cosim/scenario/schema.py`, `placement_tables.py` an
 `traffic_tables.py` by
 `python -m cosim.scenario.docs`; do not edit it by hand.
 """
+
+
+def describe_schema(cls: type, prefix: str = "") -> list[tuple[str, str, str, str]]:
+    """Rows (key, type, default, doc) documenting a config dataclass, for the docs."""
+    rows = []
+    hints = typing.get_type_hints(cls)
+    for f in dataclasses.fields(cls):
+        if not f.init or f.metadata.get("internal"):
+            continue
+        tp = hints[f.name]
+        key = f"{prefix}{f.name}"
+        if dataclasses.is_dataclass(tp):
+            rows.extend(describe_schema(typing.cast(type, tp), f"{key}."))
+            continue
+        if f.default is not dataclasses.MISSING:
+            default = repr(f.default)
+        elif f.default_factory is not dataclasses.MISSING:
+            default = repr(f.default_factory())
+        else:
+            default = "required"
+        doc = f.metadata.get("doc", "")
+        unit = f.metadata.get("unit", "")
+        rows.append((key, _type_name(tp), default, f"{doc} [{unit}]" if unit else doc))
+    return rows
+
+
+def _type_name(tp: Any) -> str:
+    origin = typing.get_origin(tp)
+    args = typing.get_args(tp)
+    if origin is Literal:
+        return " | ".join(repr(a) for a in args)
+    if origin in (Union, types.UnionType):
+        return " | ".join(_type_name(a) for a in args)
+    if origin is tuple:
+        if len(args) == 2 and args[1] is Ellipsis:
+            return f"array of {_type_name(args[0])}"
+        return "[" + ", ".join(_type_name(a) for a in args) + "]"
+    if tp is type(None):
+        return "none"
+    if dataclasses.is_dataclass(tp):
+        return "table"
+    return getattr(tp, "__name__", str(tp))
 
 
 def _table(cls: type, title: str) -> str:

@@ -17,7 +17,7 @@ from cosim import rewards
 from cosim.drivers import act_all
 from cosim.observation import POSITION_SCALE_M
 from cosim.scene.collisions import raise_collision_error
-from cosim.scene.track import PROJECT_WINDOW
+from cosim.scene.track_grid import PROJECT_WINDOW
 from cosim.sumo.vehicles import _FEW
 from cosim.world import step_kernels, step_state
 from cosim.world.reference import StepResult
