@@ -16,15 +16,17 @@ import numpy as np
 from cosim import rewards
 from cosim.drivers import act_all
 from cosim.observation import POSITION_SCALE_M
-from cosim.scene.track import PROJECT_WINDOW
+from cosim.scene.collisions import raise_collision_error
+from cosim.scene.track_grid import PROJECT_WINDOW
 from cosim.sumo.vehicles import _FEW
 from cosim.world import step_kernels, step_state
+from cosim.world.reference import StepResult
 from cosim.world.status import FINISHED
 from cosim.world.step_state import FIELDS, StepState
 from cosim.world.views import build_views
 
 if TYPE_CHECKING:
-    from cosim.world.batch import StepResult, WorldBatch
+    from cosim.world.batch import WorldBatch
 
 _NO_ACTIONS = np.zeros(0)
 
@@ -33,11 +35,8 @@ class FusedStep:
     """The fused step of one `WorldBatch` and the scratch buffers it reuses."""
 
     def __init__(self, world: WorldBatch):
-        from cosim.world.batch import StepResult  # loaded: the world being built imports us
-
         w, n = world, world.N
         self.world = w
-        self._result = StepResult
         self.steer = np.zeros(n)
         self.throttle = np.zeros(n)
         self.racing = np.zeros(n, dtype=np.bool_)
@@ -132,14 +131,7 @@ class FusedStep:
         if not do_dynamics:
             bad = self._drive(racing)
         self._push(racing, bad)
-        if w.traffic.active:
-            w.traffic.step(w.steps * w.dt_s, w.rng)
-        w.sumo.step()
-        w.steps += 1
-        cars = w.sumo.read_cars()
-        if w._any_pending_readback:
-            w._readback_obstacles()
-        w.geometry.set_sumo_cars(cars)
+        w._advance_sumo()
         return self._after_sumo()
 
     def _actions(self, agent_actions: Any) -> np.ndarray:
@@ -189,31 +181,19 @@ class FusedStep:
         any_finished, any_crash, err, index = step_state.post(
             st, len(w.geometry._all[0]), crash, terms, reward
         )
-        if err:
-            what = "corners" if err == 1 else "rect_corners"
-            raise ValueError(f"{what}[{index}] contain NaN or inf")
+        raise_collision_error(err, index)
         finished_now = w._buf.finished.copy()
         if any_finished:
-            for g in np.flatnonzero(finished_now):
-                w.status[g] = FINISHED
-                w.finish_step[g] = w.steps[w.world_of[g]]
-                w.sumo.remove_controlled(int(w.world_of[g]), w.names[w.slot_of[g]])
+            w._mark_finished(finished_now)
         if any_crash:
             w._handle_crashes(crash)
         done = np.empty(n, dtype=np.bool_)
         truncated = np.empty(w.B, dtype=np.bool_)
         over = np.empty(w.B, dtype=np.bool_)
         self._observe(done, truncated, over)
-        bv = (w.B, w.V)
-        return self._result(
-            observation=w.observation.reshape(w.B, w.V, -1),
-            reward=reward.reshape(bv),
-            terms=terms.reshape(*bv, -1),
-            done=done.reshape(bv),
-            crash=crash.reshape(bv),
-            finished_now=finished_now.reshape(bv),
-            truncated=truncated,
-            over=over,
+        obs = w.observation.reshape(w.B, w.V, -1)
+        return StepResult.from_flat(
+            w.B, w.V, obs, reward, terms, done, crash, finished_now, truncated, over
         )
 
     def _observe(self, done: np.ndarray, truncated: np.ndarray, over: np.ndarray) -> None:
