@@ -24,7 +24,7 @@ def run(args: argparse.Namespace) -> int:
         ev = m.get("evaluation") or {}
         steps = (m.get("steps") or {}).get("total", "?")
         crash_free, lap = ev.get("crash_free"), ev.get("mean_lap_time_s")
-        crash_free_s = f"{100 * crash_free:.0f} %" if isinstance(crash_free, float | int) else "?"
+        crash_free_s = _pct(crash_free)
         lap_s = f"{lap:.2f} s" if isinstance(lap, float | int) else "-"
         print(
             f"{name:16s} trainee {m.get('trainee', '?')}, {steps} steps, "
