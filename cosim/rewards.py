@@ -13,7 +13,9 @@ episode, so that curves can show each term. Semantics (docs/choices.md):
   ``smooth_max_steer_change_deg`` while faster than ``smooth_min_speed_mps`` (judged on
   what the car does, not on the raw action, and never for standing still);
 - ``caring``: when a V2V partner (linked either way) reaches the finish;
-- ``progress``: optional dense shaping, per metre of new progress along the track.
+- ``progress``: optional dense shaping, per metre of new progress along the track;
+- ``box_in_path``: optional dense shaping, per second with a box ahead in the car's path
+  (`cosim.shaping`; added after the scoring pass, zero unless weighted).
 """
 
 from __future__ import annotations
@@ -34,6 +36,7 @@ TERMS: tuple[str, ...] = (
     "smooth",
     "caring",
     "progress",
+    "box_in_path",
 )
 TERM_INDEX = {name: i for i, name in enumerate(TERMS)}
 
@@ -103,6 +106,7 @@ def weights(cfg: RewardConfig) -> np.ndarray:
             cfg.smooth,
             cfg.caring,
             cfg.progress_per_m,
+            cfg.box_in_path_per_s,
         ]
     )
 
@@ -147,3 +151,4 @@ def terms_step(
         out[i, 7] = w[7] * r if smooth else 0.0
         out[i, 8] = w[8] * partners_finished[i] * r
         out[i, 9] = w[9] * progress_m[i] * r
+        out[i, 10] = 0.0  # box_in_path: cosim.shaping adds it after the scoring pass

@@ -42,8 +42,7 @@ def action_array(action: object, shape: tuple[int, ...], what: str) -> np.ndarra
         ) from None
     if arr.shape != shape:
         raise ValueError(
-            f"{what}: expected an array of shape {shape} (steer, throttle), got shape "
-            f"{arr.shape}"
+            f"{what}: expected an array of shape {shape} (steer, throttle), got shape {arr.shape}"
         )
     return arr
 

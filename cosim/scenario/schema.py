@@ -217,6 +217,15 @@ class RewardConfig:
     progress_per_m: float = _weight(
         0.0, "optional dense progress shaping along the track", unit="1/m"
     )
+    box_in_path_per_s: float = _weight(
+        0.0,
+        "optional dense shaping: per second with a box ahead in the car's path, times how "
+        "centred on it and how close it is (0 to 1; a partial dodge pays in part)",
+        unit="1/s",
+    )
+    box_in_path_horizon_m: float = spec(
+        30.0, doc="box_in_path: how far ahead a box counts", unit="m", gt=0, le=200
+    )
 
 
 @dataclass(frozen=True)

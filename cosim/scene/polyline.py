@@ -141,4 +141,3 @@ def polyline_to_segments(poly: np.ndarray) -> np.ndarray:
 
 
 # ---------------------------------------------------------------- projection (numba)
-

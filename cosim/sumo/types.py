@@ -192,9 +192,7 @@ def validate_network(path: str | os.PathLike[str]) -> None:
     p = Path(path)
     if not p.is_file():
         what = "is a directory" if p.is_dir() else "is not a regular file"
-        raise NetworkError(
-            f"SUMO network file not found: {p}" if not p.exists() else f"{p} {what}"
-        )
+        raise NetworkError(f"SUMO network file not found: {p}" if not p.exists() else f"{p} {what}")
     if p.stat().st_size > MAX_NET_BYTES:
         raise NetworkError(f"{p}: larger than {MAX_NET_BYTES >> 20} MiB, not a network to race")
     opener: Any = gzip.open if p.suffix == ".gz" else open

@@ -129,9 +129,7 @@ class VehicleCommands:
         navs = yaw_to_sumo_angle_deg(yawa).tolist()
         self._send_moves(api, ids, zip(xs.tolist(), ys.tolist(), navs, strict=True))
 
-    def move_front_poses(
-        self, ids: Sequence[str], front_poses: Iterable[Sequence[float]]
-    ) -> None:
+    def move_front_poses(self, ids: Sequence[str], front_poses: Iterable[Sequence[float]]) -> None:
         """moveToXY controlled vehicles to poses already in SUMO's terms: front-bumper
         x, y [m] and SUMO angle [deg] (`cosim.sumo.coords.front_poses_into`), finite."""
         self._send_moves(self._require_live(), ids, front_poses)

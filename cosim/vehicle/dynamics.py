@@ -61,6 +61,7 @@ __all__ = [  # noqa: RUF022 (grouped: state layout, parameters, functions)
     "understeer_gradient_rad_s2_per_m",
 ]
 
+
 @dataclass(frozen=True)
 class VehicleParams:
     """SkyCar parameters (SI units): the paper's numbers plus documented estimates."""
@@ -212,7 +213,6 @@ class VehicleParams:
     def as_array(self) -> np.ndarray:
         """The packed, read-only float64 parameter array that the numba kernel takes."""
         return self._packed
-
 
 
 _NO_MASK = np.zeros(0, dtype=np.bool_)

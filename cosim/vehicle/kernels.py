@@ -59,6 +59,7 @@ FASTMATH = {"contract", "arcp", "nsz"}  # FMA and reciprocals; NaN/inf checks st
 PARAM_DIM = 34
 """Length of the packed parameter array; `P_*` are its indices (`VehicleParams.as_array`)."""
 
+
 @numba.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
 def _slip_curve(
     slip: float, xe: float, inv_xe: float, ye: float, xa: float, inv_span: float, ya: float

@@ -46,6 +46,7 @@ from cosim.world.draws import WorldDraw
 from cosim.world.episodes import EpisodeMixin
 from cosim.world.fused import FusedStep
 from cosim.world.reference import ReferenceStepMixin, StepBuffers, StepResult
+from cosim.world.shaping import BoxInPath
 from cosim.world.status import FINISHED, RACING
 
 LANE_FLAG = {"right": 0, "left": 1}
@@ -202,6 +203,7 @@ class WorldBatch(EpisodeMixin, ReferenceStepMixin):
         self._smooth_min_speed_mps = float(cfg.rewards.smooth_min_speed_mps)
         self._partner_weights = self.partners.astype(np.float64)
         self._buf = StepBuffers(n)
+        self._box_in_path = BoxInPath(self)
         self._payload = np.zeros((n, self.layout.payload_dim), dtype=np.float32)
         self._lane_flag = self.lane.astype(np.float32)
         self._limit_steps = round(cfg.episode.time_limit_s / self.dt_s)

@@ -78,6 +78,7 @@ class ReferenceStepMixin:
     cfg: Any
     track: Any
     rng: np.random.Generator
+    _box_in_path: Any
 
     def reference_step(self, agent_actions: np.ndarray | None = None) -> StepResult:
         """`step` through the separate stages (what the fused kernels must reproduce)."""
@@ -164,6 +165,7 @@ class ReferenceStepMixin:
             self.term_sums,
             reward,
         )
+        self._box_in_path.apply(racing, terms, reward)
         finished_now = b.finished.copy()
         if any_finished:
             self._mark_finished(finished_now)

@@ -120,6 +120,9 @@ def test_bad_actions_raise_as_before(tmp_path) -> None:
 
 
 DRAWS = """
+[rewards]
+box_in_path_per_s = -5.0
+
 [episode]
 time_limit_s = 15.0
 end_on_crash = true
@@ -163,7 +166,8 @@ count = [0, 12]
 
 
 def test_training_draws_per_world_and_episode(tmp_path) -> None:
-    """[draws] (seats, partners, per-link V2V), staggered starts, boxes anywhere and
-    scattered SUMO cars, redrawn at every reset: fused and reference steps agree."""
+    """[draws] (seats, partners, per-link V2V), staggered starts, boxes anywhere (with the
+    box_in_path term) and scattered SUMO cars, redrawn at every reset: fused and reference
+    steps agree."""
     cfg = load_scenario(write_scenario(tmp_path, STAGE4, DRAWS))
     _same(cfg, 3, ("blue",), steps=300)

@@ -1,0 +1,120 @@
+"""The `box_in_path` reward term: dense shaping for getting round boxes (issue 12).
+
+With crash and gate rewards alone, a partial dodge hits the box just as no dodge does, so
+only a full lane change begun early enough pays, and PPO rarely finds one by chance. This
+term charges, per second, how much a box ahead blocks the car's path:
+
+    exposure = overlap * closeness, in [0, 1], the largest over the boxes ahead, where
+    overlap   = lateral overlap of the car's and the box's widths (plus a margin) / that sum
+    closeness = 1 - gap / horizon  (gap: bumper to box, along the track, 0 at contact)
+
+so every step of a dodge lowers it at once, and a box passed or left in the other lane
+costs nothing. The term is added after the scoring pass, by both world steps alike, and
+only when its weight is non-zero (scenarios without it give the same numbers as before).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numba
+import numpy as np
+
+from cosim.rewards import TERM_INDEX
+
+if TYPE_CHECKING:
+    from cosim.world.batch import WorldBatch
+
+LATERAL_MARGIN_M = 0.3  # clearance counted as still in the path
+_COLUMN = TERM_INDEX["box_in_path"]
+
+
+@numba.njit(cache=True)
+def box_in_path_step(
+    n_vehicles: int,
+    s_m: np.ndarray,
+    d_m: np.ndarray,
+    racing: np.ndarray,
+    half_length_m: np.ndarray,
+    half_width_m: np.ndarray,
+    boxes: np.ndarray,
+    box_count: np.ndarray,
+    horizon_m: float,
+    weight_dt: float,
+    column: int,
+    terms: np.ndarray,
+    term_sums: np.ndarray,
+    reward: np.ndarray,
+) -> None:
+    """Write the term (weight * dt * exposure) of every vehicle and add it to its reward.
+
+    `boxes` (B, M, 4): s, d, half length, half width [m] of world w's first
+    `box_count[w]` boxes; vehicle i belongs to world i // `n_vehicles`.
+    """
+    for i in range(s_m.shape[0]):
+        value = 0.0
+        if racing[i]:
+            w = i // n_vehicles
+            worst = 0.0
+            for k in range(box_count[w]):
+                gap = boxes[w, k, 0] - s_m[i] - boxes[w, k, 2] - half_length_m[i]
+                if gap < -2.0 * boxes[w, k, 2] - 2.0 * half_length_m[i] or gap > horizon_m:
+                    continue  # passed, or too far ahead
+                reach = boxes[w, k, 3] + half_width_m[i] + LATERAL_MARGIN_M
+                lateral = reach - abs(d_m[i] - boxes[w, k, 1])
+                if lateral <= 0.0:
+                    continue
+                closeness = 1.0 - max(gap, 0.0) / horizon_m
+                e = min(lateral / reach, 1.0) * closeness
+                if e > worst:
+                    worst = e
+            value = weight_dt * worst
+        terms[i, column] = value
+        term_sums[i, column] += value
+        reward[i] += value
+
+
+class BoxInPath:
+    """The term for one `WorldBatch`: its box table, rebuilt when a world's boxes change."""
+
+    def __init__(self, world: WorldBatch):
+        cfg = world.cfg.rewards
+        self.world = world
+        self.active = cfg.box_in_path_per_s != 0.0
+        self.weight_dt = float(cfg.box_in_path_per_s) * float(world.dt_s)
+        self.horizon_m = float(cfg.box_in_path_horizon_m)
+        self._seen: list[object] = [None] * world.B
+        self._boxes = np.zeros((world.B, 0, 4))
+        self._count = np.zeros(world.B, dtype=np.int64)
+        self._half: tuple[np.ndarray, np.ndarray] | None = None  # car half length, width
+
+    def _table(self) -> np.ndarray:
+        """(B, M, 4) s, d, half length, half width of each world's boxes (cached)."""
+        w = self.world
+        if all(a is b for a, b in zip(w.obstacle_sd, self._seen, strict=True)):
+            return self._boxes
+        most = max(len(sd) for sd in w.obstacle_sd)
+        if most > self._boxes.shape[1]:
+            self._boxes = np.zeros((w.B, most, 4))
+        for b, (sd, boxes) in enumerate(zip(w.obstacle_sd, w.obstacle_boxes, strict=True)):
+            k = len(sd)
+            self._count[b] = k
+            if k:
+                self._boxes[b, :k, :2] = sd
+                self._boxes[b, :k, 2] = 0.5 * boxes[:, 3]
+                self._boxes[b, :k, 3] = 0.5 * boxes[:, 4]
+        self._seen = list(w.obstacle_sd)
+        return self._boxes
+
+    def apply(self, racing: np.ndarray, terms: np.ndarray, reward: np.ndarray) -> None:
+        """Add the term to this step's `terms`, `reward` and the episode sums (if weighted)."""
+        if not self.active:
+            return
+        w = self.world
+        if self._half is None:
+            self._half = (0.5 * w.geometry._length, 0.5 * w.geometry._width)
+        box_in_path_step(
+            w.V, w.s, w.d, racing, self._half[0], self._half[1],
+            self._table(), self._count, self.horizon_m, self.weight_dt, _COLUMN,
+            terms, w.term_sums, reward,
+        )  # fmt: skip

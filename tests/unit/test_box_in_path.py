@@ -1,0 +1,58 @@
+"""The `box_in_path` shaping term (`cosim.world.shaping`): what a box ahead costs, by how
+centred on it and how close the car is, and that a passed box or one in the other lane
+costs nothing."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from cosim.rewards import TERM_INDEX, TERMS
+from cosim.world.shaping import LATERAL_MARGIN_M, box_in_path_step
+
+COL = TERM_INDEX["box_in_path"]
+HALF_LEN, HALF_WID = 2.0, 0.9  # the car
+BOX = (100.0, -1.75, 1.0, 1.0)  # s, d, half length, half width [m]
+
+
+def _term(s_m: float, d_m: float, racing: bool = True, boxes=(BOX,), horizon_m=30.0) -> float:
+    terms = np.full((1, len(TERMS)), np.nan)
+    terms[0, :COL] = 0.0
+    sums = np.zeros((1, len(TERMS)))
+    reward = np.array([1.0])
+    table = np.array(boxes, dtype=float).reshape(1, -1, 4)
+    box_in_path_step(
+        1, np.array([s_m]), np.array([d_m]), np.array([racing]), np.array([HALF_LEN]),
+        np.array([HALF_WID]), table, np.array([len(boxes)]), horizon_m, -0.5, COL,
+        terms, sums, reward,
+    )  # fmt: skip
+    assert sums[0, COL] == terms[0, COL] and reward[0] == pytest.approx(1.0 + terms[0, COL])
+    return float(terms[0, COL])
+
+
+def test_centred_at_contact_costs_the_full_weight() -> None:
+    contact_s = BOX[0] - BOX[2] - HALF_LEN
+    assert _term(contact_s, BOX[1]) == pytest.approx(-0.5)
+
+
+def test_cost_falls_with_distance_and_vanishes_past_the_horizon() -> None:
+    contact_s = BOX[0] - BOX[2] - HALF_LEN
+    near, mid = _term(contact_s - 5.0, BOX[1]), _term(contact_s - 20.0, BOX[1])
+    assert -0.5 < near < mid < 0.0
+    assert mid == pytest.approx(-0.5 * (1.0 - 20.0 / 30.0))
+    assert _term(contact_s - 31.0, BOX[1]) == 0.0
+
+
+def test_a_partial_dodge_pays_in_part_and_the_other_lane_costs_nothing() -> None:
+    s = BOX[0] - 20.0
+    reach = BOX[3] + HALF_WID + LATERAL_MARGIN_M
+    costs = [_term(s, BOX[1] + dy) for dy in (0.0, 0.5, 1.0, 1.5, 2.0, reach)]
+    assert costs == sorted(costs) and costs[0] < costs[2] < 0.0 and costs[-1] == 0.0
+    assert _term(s, 1.75) == 0.0  # the box is in the right lane, the car in the left
+
+
+def test_passed_boxes_non_racing_cars_and_the_nearest_threat() -> None:
+    assert _term(BOX[0] + 2 * BOX[2] + 2 * HALF_LEN + 0.1, BOX[1]) == 0.0
+    assert _term(BOX[0] - 10.0, BOX[1], racing=False) == 0.0
+    far = (BOX[0] + 25.0, BOX[1], 1.0, 1.0)
+    assert _term(BOX[0] - 10.0, BOX[1], boxes=(far, BOX)) == _term(BOX[0] - 10.0, BOX[1])
