@@ -223,6 +223,12 @@ class RewardConfig:
         "centred on it and how close it is (0 to 1; a partial dodge pays in part)",
         unit="1/s",
     )
+    box_in_path_potential: float = _weight(
+        0.0,
+        "optional potential-based form of box_in_path: times the change of that exposure "
+        "from one step to the next (a dodge pays at once; its episode sum is fixed by the "
+        "first and last exposure)",
+    )
     box_in_path_horizon_m: float = spec(
         30.0, doc="box_in_path: how far ahead a box counts", unit="m", gt=0, le=200
     )

@@ -9,12 +9,18 @@ term charges, per second, how much a box ahead blocks the car's path:
     closeness = 1 - gap / horizon  (gap: bumper to box, along the track, 0 at contact)
 
 so every step of a dodge lowers it at once, and a box passed or left in the other lane
-costs nothing. The term is added after the scoring pass, by both world steps alike, and
-only when its weight is non-zero (scenarios without it give the same numbers as before).
+costs nothing. Two forms, either or both: `box_in_path_per_s` charges the exposure per
+second; `box_in_path_potential` pays the change of exposure from one step to the next
+(potential-based shaping, Ng et al. 1999: its sum over an episode is the weight times the
+last exposure minus the first, so it rewards each step of a dodge at once without making
+standing still or slowing down near a box pay). The term is added after the scoring
+pass, by both world steps alike, and only when a weight is non-zero (scenarios without it
+give the same numbers as before).
 """
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING
 
 import numba
@@ -30,45 +36,74 @@ _COLUMN = TERM_INDEX["box_in_path"]
 
 
 @numba.njit(cache=True)
+def exposure(
+    i: int,
+    w: int,
+    s_m: np.ndarray,
+    d_m: np.ndarray,
+    half_length_m: np.ndarray,
+    half_width_m: np.ndarray,
+    boxes: np.ndarray,
+    box_count: np.ndarray,
+    horizon_m: float,
+) -> float:
+    """How much the boxes of world `w` ahead block vehicle i's path (0 to 1, the largest).
+
+    `boxes` (B, M, 4): s, d, half length, half width [m] of world w's first
+    `box_count[w]` boxes.
+    """
+    worst = 0.0
+    for k in range(box_count[w]):
+        gap = boxes[w, k, 0] - s_m[i] - boxes[w, k, 2] - half_length_m[i]
+        if gap < -2.0 * boxes[w, k, 2] - 2.0 * half_length_m[i] or gap > horizon_m:
+            continue  # passed, or too far ahead
+        reach = boxes[w, k, 3] + half_width_m[i] + LATERAL_MARGIN_M
+        lateral = reach - abs(d_m[i] - boxes[w, k, 1])
+        if lateral <= 0.0:
+            continue
+        e = min(lateral / reach, 1.0) * (1.0 - max(gap, 0.0) / horizon_m)
+        if e > worst:
+            worst = e
+    return worst
+
+
+@numba.njit(cache=True)
 def box_in_path_step(
     n_vehicles: int,
     s_m: np.ndarray,
     d_m: np.ndarray,
     racing: np.ndarray,
+    steps: np.ndarray,
     half_length_m: np.ndarray,
     half_width_m: np.ndarray,
     boxes: np.ndarray,
     box_count: np.ndarray,
     horizon_m: float,
     weight_dt: float,
+    weight_potential: float,
+    previous: np.ndarray,
     column: int,
     terms: np.ndarray,
     term_sums: np.ndarray,
     reward: np.ndarray,
 ) -> None:
-    """Write the term (weight * dt * exposure) of every vehicle and add it to its reward.
+    """Write the term of every vehicle and add it to its reward: `weight_dt` * exposure
+    plus `weight_potential` * (exposure - last step's exposure).
 
-    `boxes` (B, M, 4): s, d, half length, half width [m] of world w's first
-    `box_count[w]` boxes; vehicle i belongs to world i // `n_vehicles`.
+    `previous` (N,) holds last step's exposure, NaN where there is none (not racing then,
+    or the world's first step: `steps` == 1); vehicle i belongs to world i // `n_vehicles`.
     """
     for i in range(s_m.shape[0]):
         value = 0.0
         if racing[i]:
             w = i // n_vehicles
-            worst = 0.0
-            for k in range(box_count[w]):
-                gap = boxes[w, k, 0] - s_m[i] - boxes[w, k, 2] - half_length_m[i]
-                if gap < -2.0 * boxes[w, k, 2] - 2.0 * half_length_m[i] or gap > horizon_m:
-                    continue  # passed, or too far ahead
-                reach = boxes[w, k, 3] + half_width_m[i] + LATERAL_MARGIN_M
-                lateral = reach - abs(d_m[i] - boxes[w, k, 1])
-                if lateral <= 0.0:
-                    continue
-                closeness = 1.0 - max(gap, 0.0) / horizon_m
-                e = min(lateral / reach, 1.0) * closeness
-                if e > worst:
-                    worst = e
-            value = weight_dt * worst
+            e = exposure(i, w, s_m, d_m, half_length_m, half_width_m, boxes, box_count, horizon_m)
+            value = weight_dt * e
+            if steps[w] > 1 and not math.isnan(previous[i]):
+                value += weight_potential * (e - previous[i])
+            previous[i] = e
+        else:
+            previous[i] = math.nan
         terms[i, column] = value
         term_sums[i, column] += value
         reward[i] += value
@@ -80,8 +115,10 @@ class BoxInPath:
     def __init__(self, world: WorldBatch):
         cfg = world.cfg.rewards
         self.world = world
-        self.active = cfg.box_in_path_per_s != 0.0
+        self.active = cfg.box_in_path_per_s != 0.0 or cfg.box_in_path_potential != 0.0
         self.weight_dt = float(cfg.box_in_path_per_s) * float(world.dt_s)
+        self.weight_potential = float(cfg.box_in_path_potential)
+        self._previous = np.full(world.N, np.nan)
         self.horizon_m = float(cfg.box_in_path_horizon_m)
         self._seen: list[object] = [None] * world.B
         self._boxes = np.zeros((world.B, 0, 4))
@@ -114,7 +151,8 @@ class BoxInPath:
         if self._half is None:
             self._half = (0.5 * w.geometry._length, 0.5 * w.geometry._width)
         box_in_path_step(
-            w.V, w.s, w.d, racing, self._half[0], self._half[1],
-            self._table(), self._count, self.horizon_m, self.weight_dt, _COLUMN,
+            w.V, w.s, w.d, racing, w.steps, self._half[0], self._half[1], self._table(),
+            self._count, self.horizon_m, self.weight_dt, self.weight_potential, self._previous,
+            _COLUMN,
             terms, w.term_sums, reward,
         )  # fmt: skip

@@ -22,9 +22,9 @@ def _term(s_m: float, d_m: float, racing: bool = True, boxes=(BOX,), horizon_m=3
     reward = np.array([1.0])
     table = np.array(boxes, dtype=float).reshape(1, -1, 4)
     box_in_path_step(
-        1, np.array([s_m]), np.array([d_m]), np.array([racing]), np.array([HALF_LEN]),
-        np.array([HALF_WID]), table, np.array([len(boxes)]), horizon_m, -0.5, COL,
-        terms, sums, reward,
+        1, np.array([s_m]), np.array([d_m]), np.array([racing]), np.array([5]),
+        np.array([HALF_LEN]), np.array([HALF_WID]), table, np.array([len(boxes)]),
+        horizon_m, -0.5, 0.0, np.full(1, np.nan), COL, terms, sums, reward,
     )  # fmt: skip
     assert sums[0, COL] == terms[0, COL] and reward[0] == pytest.approx(1.0 + terms[0, COL])
     return float(terms[0, COL])
@@ -56,3 +56,28 @@ def test_passed_boxes_non_racing_cars_and_the_nearest_threat() -> None:
     assert _term(BOX[0] - 10.0, BOX[1], racing=False) == 0.0
     far = (BOX[0] + 25.0, BOX[1], 1.0, 1.0)
     assert _term(BOX[0] - 10.0, BOX[1], boxes=(far, BOX)) == _term(BOX[0] - 10.0, BOX[1])
+
+
+def test_the_potential_form_pays_each_change_and_sums_to_last_minus_first() -> None:
+    """Potential-based: nothing on the first step (or after not racing), then the weight
+    times the change of exposure; the sum telescopes to the last minus the first."""
+    n_steps, weight = 12, -10.0
+    table = np.array([BOX], dtype=float).reshape(1, 1, 4)
+    previous = np.full(1, np.nan)
+    sums = np.zeros((1, len(TERMS)))
+    paid, seen = [], []
+    for k in range(n_steps):
+        s_m = BOX[0] - 28.0 + 2.0 * k
+        d_m = BOX[1] + 0.15 * k  # a dodge under way
+        terms = np.zeros((1, len(TERMS)))
+        box_in_path_step(
+            1, np.array([s_m]), np.array([d_m]), np.array([k != 6]), np.array([k + 1]),
+            np.array([HALF_LEN]), np.array([HALF_WID]), table, np.array([1]), 30.0, 0.0,
+            weight, previous, COL, terms, sums, np.zeros(1),
+        )  # fmt: skip
+        paid.append(float(terms[0, COL]))
+        seen.append(float(previous[0]))
+    assert paid[0] == 0.0 and paid[6] == 0.0 and paid[7] == 0.0  # first, not racing, after
+    assert np.isnan(seen[6]) and all(paid[k] > 0.0 for k in (8, 9, 10, 11))  # dodging pays
+    assert sum(paid[:6]) == pytest.approx(weight * (seen[5] - seen[0]))
+    assert sum(paid[7:]) == pytest.approx(weight * (seen[-1] - seen[7]))
