@@ -122,6 +122,7 @@ def test_bad_actions_raise_as_before(tmp_path) -> None:
 DRAWS = """
 [rewards]
 box_in_path_per_s = -5.0
+box_in_path_potential = -20.0
 
 [episode]
 time_limit_s = 15.0
