@@ -60,5 +60,5 @@ def configure() -> str | None:
         return None  # numba's default (__pycache__) then
     from numba.core import config  # (not exported: a subprocess keys its own sources)
 
-    config.CACHE_DIR = str(folder)
+    config.CACHE_DIR = str(folder)  # type: ignore[attr-defined]  # (numba sets it at import)
     return str(folder)

@@ -139,31 +139,18 @@ class ReferenceStepMixin:
         terms = np.empty((self.N, len(rewards.TERMS)))
         reward = np.empty(self.N)
         any_finished = scoring.score_step(
-            self.V,
-            self.s,
-            racing,
-            timed,
-            lane_now,
-            self.lane,
-            crash,
-            t.gate_s_m,
-            t.finish_s_m,
-            self.last_gate,
-            self.best_s,
-            self.state,
-            self.prev_steer,
-            self._partner_weights,
-            self._weights,
-            self.dt_s,
-            self._smooth_rad,
-            self._smooth_min_speed_mps,
-            b.scratch,
-            b.own,
-            b.other,
-            b.finished,
-            terms,
-            self.term_sums,
-            reward,
+            scoring.ScoreVehicles(self.s, racing, timed, lane_now, self.lane, crash, self.state),
+            scoring.ScoreMemory(self.last_gate, self.best_s, self.prev_steer, self.term_sums),
+            scoring.TrackGates(t.gate_s_m, t.finish_s_m),
+            scoring.RewardConstants(
+                self.V,
+                self._partner_weights,
+                self._weights,
+                self.dt_s,
+                self._smooth_rad,
+                self._smooth_min_speed_mps,
+            ),
+            scoring.ScoreOut(b.scratch, b.own, b.other, b.finished, terms, reward),
         )
         self._box_in_path.apply(racing, terms, reward)
         finished_now = b.finished.copy()

@@ -27,7 +27,7 @@ from cosim.scene.rays import _cast_kernel
 from cosim.scene.rectangles import fill_rectangle_corners
 from cosim.scene.shapes import _crash_codes, _groups_into
 from cosim.scene.track import _lane_of_kernel
-from cosim.scoring import episode_flags, score_step
+from cosim.scoring import ScoreVehicles, episode_flags, score_step
 from cosim.sumo.coords import front_poses_into
 from cosim.v2v import _exchange_kernel
 from cosim.vehicle.kernels import step_kernel as _step_kernel
@@ -121,11 +121,11 @@ def step_post(
     grid_params, cell_start, cell_items, segs,
     rect_corners, rect_group, rect_owner, rect_kind,
     hit_static, hit_rect, crash,
-    n_vehicles, lane_assigned, gate_s, finish_s, last_gate, best_s, prev_steer,
-    partner_w, weights, dt_s, smooth_rad, smooth_min_mps,
-    scratch, own_gates, other_gates, finished, terms, term_sums, reward,
+    lane_assigned, memory, gates, constants, out,
 ):  # fmt: skip
     """Projection, rectangles, lane, collisions, crash codes and scoring of one step.
+
+    `memory`, `gates`, `constants`, `out`: the groups of `cosim.scoring.score_step`.
 
     Returns (any finished, any crash, error, index): error 1 / 2 = NaN or inf in the
     vehicles' / the other rectangles' corners (at `index`), as `collide_into` raises.
@@ -148,11 +148,8 @@ def step_post(
     for i in range(n):
         if crash[i] != 0:
             any_crash = True
-    any_finished = score_step(
-        n_vehicles, s, racing, timed, lane_now, lane_assigned, crash, gate_s, finish_s,
-        last_gate, best_s, state, prev_steer, partner_w, weights, dt_s, smooth_rad,
-        smooth_min_mps, scratch, own_gates, other_gates, finished, terms, term_sums, reward,
-    )  # fmt: skip
+    vehicles = ScoreVehicles(s, racing, timed, lane_now, lane_assigned, crash, state)
+    any_finished = score_step(vehicles, memory, gates, constants, out)
     return any_finished, any_crash, 0, -1
 
 

@@ -14,6 +14,7 @@ import numba
 from numba.core import types
 from numba.experimental import structref
 
+from cosim.scoring import RewardConstants, ScoreMemory, ScoreOut, TrackGates
 from cosim.world.step_kernels import step_dynamics, step_front, step_observe, step_post
 
 
@@ -78,10 +79,13 @@ def post(st, n_rects, crash, terms, reward):
         st.rect_group[:n], st.world_of, st.owner, st.lane_grid, st.ds, st.lane_table,
         st.lane_now, st.grid_params, st.cell_start, st.cell_items, st.segs,
         st.rect_corners[:n_rects], st.rect_group[:n_rects], st.rect_owner[:n_rects],
-        st.rect_kind[:n_rects], st.hit_static, st.hit_rect, crash, st.n_vehicles,
-        st.lane_assigned, st.gate_s, st.finish_s, st.last_gate, st.best_s, st.prev_steer,
-        st.partner_w, st.weights, st.dt_s, st.smooth_rad, st.smooth_min_mps, st.scratch,
-        st.own_gates, st.other_gates, st.finished, terms, st.term_sums, reward,
+        st.rect_kind[:n_rects], st.hit_static, st.hit_rect, crash, st.lane_assigned,
+        ScoreMemory(st.last_gate, st.best_s, st.prev_steer, st.term_sums),
+        TrackGates(st.gate_s, st.finish_s),
+        RewardConstants(
+            st.n_vehicles, st.partner_w, st.weights, st.dt_s, st.smooth_rad, st.smooth_min_mps
+        ),
+        ScoreOut(st.scratch, st.own_gates, st.other_gates, st.finished, terms, reward),
     )  # fmt: skip
 
 

@@ -42,6 +42,12 @@ def _scene(seed: int) -> dict:
     }
 
 
+def _vehicles(sc: dict) -> scoring.ScoreVehicles:
+    """`score_step`'s per-vehicle inputs from a scene."""
+    keys = ("s", "racing", "timed", "lane_now", "lane", "crash", "state")
+    return scoring.ScoreVehicles(*(sc[k] for k in keys))
+
+
 @pytest.mark.parametrize("seed", range(6))
 def test_score_step_equals_the_unfused_reference(seed: int) -> None:
     cfg = RewardConfig()
@@ -77,11 +83,12 @@ def test_score_step_equals_the_unfused_reference(seed: int) -> None:
     terms, sums, reward = np.empty((N, n_terms)), np.ones((N, n_terms)), np.empty(N)
     g_own, g_other, g_fin = np.zeros(N, np.int64), np.zeros(N, np.int64), np.zeros(N, bool)
     any_fin = scoring.score_step(
-        V, got["s"], got["racing"], got["timed"], got["lane_now"], got["lane"], got["crash"],
-        got["gates"], sc["finish"], got["last_gate"], got["best_s"], got["state"],
-        got["prev_steer"], got["partners"], w, 0.1, smooth_rad, cfg.smooth_min_speed_mps,
-        np.zeros((4, N)), g_own, g_other, g_fin, terms, sums, reward,
-    )  # fmt: skip
+        _vehicles(got),
+        scoring.ScoreMemory(got["last_gate"], got["best_s"], got["prev_steer"], sums),
+        scoring.TrackGates(got["gates"], sc["finish"]),
+        scoring.RewardConstants(V, got["partners"], w, 0.1, smooth_rad, cfg.smooth_min_speed_mps),
+        scoring.ScoreOut(np.zeros((4, N)), g_own, g_other, g_fin, terms, reward),
+    )
     assert any_fin == bool(fin.any())
     np.testing.assert_array_equal(g_own, own)
     np.testing.assert_array_equal(g_other, other)
@@ -105,11 +112,14 @@ def test_score_step_pays_caring_when_a_partner_finishes() -> None:
     fin = np.zeros(N, bool)
     cfg = RewardConfig()
     scoring.score_step(
-        V, sc["s"], sc["racing"], sc["timed"], sc["lane_now"], sc["lane"], sc["crash"],
-        sc["gates"], sc["finish"], sc["last_gate"], sc["best_s"], sc["state"], sc["prev_steer"],
-        sc["partners"], rewards.weights(cfg), 0.1, 0.1, 1.0, np.zeros((4, N)),
-        np.zeros(N, np.int64), np.zeros(N, np.int64), fin, terms, np.zeros_like(terms), np.empty(N),
-    )  # fmt: skip
+        _vehicles(sc),
+        scoring.ScoreMemory(sc["last_gate"], sc["best_s"], sc["prev_steer"], np.zeros_like(terms)),
+        scoring.TrackGates(sc["gates"], sc["finish"]),
+        scoring.RewardConstants(V, sc["partners"], rewards.weights(cfg), 0.1, 0.1, 1.0),
+        scoring.ScoreOut(
+            np.zeros((4, N)), np.zeros(N, np.int64), np.zeros(N, np.int64), fin, terms, np.empty(N)
+        ),
+    )
     caring = terms[:, rewards.TERM_INDEX["caring"]]
     assert fin.tolist() == [False, False, True, False, False, False]
     assert caring.tolist() == [0.0, 0.0, 0.0, cfg.caring, 0.0, 0.0]  # only its partner
