@@ -48,7 +48,17 @@ def _project_one(
 
     lmax is the longest segment length [m] of ref (used to prune far segments).
     """
-    n_seg = ref.shape[0] - 1
+    j = _nearest_segment(ref, px, py, lo, hi, first, lmax)
+    t, j = _frame_parameter(ref, nrm, px, py, j)
+    s, d = _frame_coordinates(ref, nrm, ref_s, px, py, j, t)
+    return s, d, j
+
+
+@numba.njit(cache=True)
+def _nearest_segment(
+    ref: np.ndarray, px: float, py: float, lo: int, hi: int, first: int, lmax: float
+) -> int:
+    """The segment of ref nearest to (px, py) among [lo, hi], ``first`` tried first."""
     best = np.inf
     j = lo
     thr = np.inf  # |p - a_k| - lmax bounds the distance to segment k from below: prune
@@ -71,7 +81,17 @@ def _project_one(
             j = k
             r = math.sqrt(best) + lmax
             thr = r * r
-    # refine on the continuous frame, moving to a neighbour when the point is in its fan
+    return j
+
+
+@numba.njit(cache=True)
+def _frame_parameter(
+    ref: np.ndarray, nrm: np.ndarray, px: float, py: float, j: int
+) -> tuple[float, int]:
+    """(t, segment): where on the continuous frame (px, py) lies, starting at segment j and
+    moving to a neighbour when the point is in its fan; t clamped to [0, 1] but at the
+    ends of ref."""
+    n_seg = ref.shape[0] - 1
     step_prev = 0
     t = 0.0
     for _ in range(8):
@@ -103,6 +123,14 @@ def _project_one(
         t = 0.0
     if t > 1.0 and j < n_seg - 1:
         t = 1.0
+    return t, j
+
+
+@numba.njit(cache=True)
+def _frame_coordinates(
+    ref: np.ndarray, nrm: np.ndarray, ref_s: np.ndarray, px: float, py: float, j: int, t: float
+) -> tuple[float, float]:
+    """(s, d) of (px, py) at parameter t of segment j (orthogonal beyond the ends)."""
     ax, ay = ref[j, 0], ref[j, 1]
     dx, dy = ref[j + 1, 0] - ax, ref[j + 1, 1] - ay
     tc = min(max(t, 0.0), 1.0)  # beyond the ends the end normal stays fixed
@@ -115,7 +143,7 @@ def _project_one(
         t = ((px - ax) * dx + (py - ay) * dy) / (dx * dx + dy * dy)
     d = (px - ax - t * dx) * nx + (py - ay - t * dy) * ny
     s = ref_s[j] + t * (ref_s[j + 1] - ref_s[j])
-    return s, d, j
+    return s, d
 
 
 @numba.njit(cache=True)

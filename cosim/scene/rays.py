@@ -229,49 +229,18 @@ def _cast_kernel(
         yaw = yaws[i]
         if not (math.isfinite(ox) and math.isfinite(oy) and math.isfinite(yaw)):
             return 1, i
-        g = origin_group[i]
-        own = origin_owner[i]
-        n_cand = 0
-        for m in range(rect_corners.shape[0]):
-            if rect_group[m] != g or rect_owner[m] == own:
-                continue
-            cdx = circles[m, 0] - ox
-            cdy = circles[m, 1] - oy
-            reach = range_m + circles[m, 2]
-            if cdx * cdx + cdy * cdy <= reach * reach:
-                cand[n_cand] = m
-                n_cand += 1
+        n_cand = _candidates(
+            ox, oy, origin_group[i], origin_owner[i], range_m, circles, rect_group,
+            rect_owner, cand,
+        )  # fmt: skip
         cos_yaw = math.cos(yaw)
         sin_yaw = math.sin(yaw)
         for r in range(n_ray):
             dx = cos_yaw * cos_a[r] - sin_yaw * sin_a[r]
             dy = sin_yaw * cos_a[r] + cos_yaw * sin_a[r]
-            best = _INF
-            hit = HIT_NONE
-            for j in range(n_cand):
-                m = cand[j]
-                cdx = circles[m, 0] - ox
-                cdy = circles[m, 1] - oy
-                rad = circles[m, 2]
-                along = cdx * dx + cdy * dy
-                perp = cdy * dx - cdx * dy
-                if abs(perp) > rad or along < -rad or along - rad > min(best, range_m):
-                    continue
-                for k in range(4):
-                    k1 = (k + 1) % 4
-                    t = _ray_segment_t(
-                        ox,
-                        oy,
-                        dx,
-                        dy,
-                        rect_corners[m, k, 0],
-                        rect_corners[m, k, 1],
-                        rect_corners[m, k1, 0],
-                        rect_corners[m, k1, 1],
-                    )
-                    if t < best:
-                        best = t
-                        hit = m
+            best, hit = _rect_first_hit(
+                ox, oy, dx, dy, range_m, circles, rect_corners, cand, n_cand
+            )
             if best > range_m:
                 best = _INF
                 hit = HIT_NONE
@@ -286,6 +255,76 @@ def _cast_kernel(
             out_dist[i, r] = best if hit != HIT_NONE else range_m
             out_hit[i, r] = hit
     return 0, -1
+
+
+@numba.njit(cache=True)
+def _candidates(
+    ox: float,
+    oy: float,
+    group: int,
+    own: int,
+    range_m: float,
+    circles: np.ndarray,
+    rect_group: np.ndarray,
+    rect_owner: np.ndarray,
+    cand: np.ndarray,
+) -> int:
+    """Rectangles of world `group`, not `own`, whose bounding circle a ray from (ox, oy)
+    can reach within range_m: their indices into `cand`; returns how many."""
+    n_cand = 0
+    for m in range(circles.shape[0]):
+        if rect_group[m] != group or rect_owner[m] == own:
+            continue
+        cdx = circles[m, 0] - ox
+        cdy = circles[m, 1] - oy
+        reach = range_m + circles[m, 2]
+        if cdx * cdx + cdy * cdy <= reach * reach:
+            cand[n_cand] = m
+            n_cand += 1
+    return n_cand
+
+
+@numba.njit(cache=True)
+def _rect_first_hit(
+    ox: float,
+    oy: float,
+    dx: float,
+    dy: float,
+    range_m: float,
+    circles: np.ndarray,
+    rect_corners: np.ndarray,
+    cand: np.ndarray,
+    n_cand: int,
+) -> tuple[float, int]:
+    """(distance [m], rectangle) of the first candidate rectangle on the ray; (inf,
+    HIT_NONE) if none (a hit beyond range_m is returned as found)."""
+    best = _INF
+    hit = HIT_NONE
+    for j in range(n_cand):
+        m = cand[j]
+        cdx = circles[m, 0] - ox
+        cdy = circles[m, 1] - oy
+        rad = circles[m, 2]
+        along = cdx * dx + cdy * dy
+        perp = cdy * dx - cdx * dy
+        if abs(perp) > rad or along < -rad or along - rad > min(best, range_m):
+            continue
+        for k in range(4):
+            k1 = (k + 1) % 4
+            t = _ray_segment_t(
+                ox,
+                oy,
+                dx,
+                dy,
+                rect_corners[m, k, 0],
+                rect_corners[m, k, 1],
+                rect_corners[m, k1, 0],
+                rect_corners[m, k1, 1],
+            )
+            if t < best:
+                best = t
+                hit = m
+    return best, hit
 
 
 def cast_rays(

@@ -146,16 +146,30 @@ def step_kernel(
     chain. Rows never read each other, so batching does not change any result.
     """
     n = state.shape[0]
-    lf, lr, v_top, f_roll, share_f = p[P_LF], p[P_LR], p[P_VTOP], p[P_FROLL], p[P_SHAREF]
-    xe, inv_xe, xa, inv_span = p[P_XE], p[P_INV_XE], p[P_XA], p[P_INV_SPAN]
-    mu_pk, mu_sl, inv_exc = p[P_MU_PK], p[P_MU_SL], p[P_INV_EXCESS]
-    ixf, iyf, ixr, iyr = p[P_IXF], p[P_IYF], p[P_IXR], p[P_IYR]
-    sxf, syf, sxr, syr = p[P_SXF], p[P_SYF], p[P_SXR], p[P_SYR]
-    meff_over_h = p[P_MEFF] / h
-    d_step = p[P_STEERRATE] * h
     # Per row: steer target [rad], drive, brake [N], cos/sin of steer, cos/sin of yaw.
     aux = np.empty((n, 7))
-    for i in range(n):
+    _commands(state, steer_cmd, throttle_cmd, p, active, use_mask, aux)
+    # Scratch per row: axle demands [N], kinematic weight, slips of front and rear axle.
+    tmp = np.empty((n, 5))
+    for _ in range(substeps):
+        _demands_and_slips(state, p, h, active, use_mask, aux, tmp)
+        _forces_and_velocities(state, p, h, active, use_mask, aux, tmp)
+        _pose(state, h, active, use_mask, aux)
+
+
+@numba.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
+def _commands(
+    state: np.ndarray,
+    steer_cmd: np.ndarray,
+    throttle_cmd: np.ndarray,
+    p: np.ndarray,
+    active: np.ndarray,
+    use_mask: bool,
+    aux: np.ndarray,
+) -> None:
+    """`aux` (N, 7) per row: steer target [rad], drive, brake [N], cos/sin of the steering
+    angle, cos/sin of the yaw; non-finite commands raise."""
+    for i in range(state.shape[0]):
         if use_mask and not active[i]:
             continue
         sc, tc = steer_cmd[i], throttle_cmd[i]
@@ -170,73 +184,108 @@ def step_kernel(
         # the dearest operation here).
         aux[i, 3], aux[i, 4] = math.cos(state[i, STEER]), math.sin(state[i, STEER])
         aux[i, 5], aux[i, 6] = math.cos(state[i, YAW]), math.sin(state[i, YAW])
-    # Scratch per row: axle demands [N], kinematic weight, slips of front and rear axle.
-    tmp = np.empty((n, 5))
-    for _ in range(substeps):
-        # Stage 1: steering, drive and brake demands, slips.
-        for i in range(n):
-            if use_mask and not active[i]:
-                continue
-            vx, vy, r, delta = state[i, VX], state[i, VY], state[i, YAW_RATE], state[i, STEER]
-            cd, sd = aux[i, 3], aux[i, 4]
-            ds = min(max(aux[i, 0] - delta, -d_step), d_step)  # rate-limited steering
-            delta += ds
-            cd, sd = _rotate(cd, sd, ds)
-            aux[i, 3], aux[i, 4] = cd, sd
-            state[i, STEER] = delta
-            speed = math.sqrt(vx * vx + vy * vy)
-            # Drive [N], governed to reach but never pass the top speed.
-            fd = min(aux[i, 1], max((v_top - speed) * meff_over_h + f_roll, 0.0))
-            # Demands per axle (split by static load); brakes oppose the wheel's rolling.
-            vyl = vy + lf * r
-            vxf = vx * cd + vyl * sd
-            tmp[i, 0] = fd * share_f - math.copysign(aux[i, 2] * share_f, vxf)
-            tmp[i, 1] = (fd - aux[i, 2]) * (1.0 - share_f)
-            tmp[i, 2] = min(max((p[P_VDYN] - speed) * p[P_INV_BLEND], 0.0), 1.0)
-            tmp[i, 3] = (vx * sd - vyl * cd) / max(abs(vxf), V_EPS_MPS)
-            tmp[i, 4] = (lr * r - vy) / max(vx, V_EPS_MPS)
-        # Stage 2: tyre forces, velocities (dynamic and kinematic bicycle, blended).
-        for i in range(n):
-            if use_mask and not active[i]:
-                continue
-            vx, vy, r = state[i, VX], state[i, VY], state[i, YAW_RATE]
-            cd, sd = aux[i, 3], aux[i, 4]
-            fxf_d, fxr_d, w_kin = tmp[i, 0], tmp[i, 1], tmp[i, 2]
-            vx_n, vy_n, r_n = 0.0, 0.0, 0.0
-            if w_kin < 1.0:  # dynamic bicycle
-                fy0f = p[P_KFZF] * _slip_curve(tmp[i, 3], xe, inv_xe, mu_pk, xa, inv_span, mu_sl)
-                fy0r = p[P_KRZR] * _slip_curve(tmp[i, 4], xe, inv_xe, mu_pk, xa, inv_span, mu_sl)
-                fxf, fyf = axle_forces_kernel(fxf_d, fy0f, ixf, iyf, sxf, syf, inv_exc)
-                fxr, fyr = axle_forces_kernel(fxr_d, fy0r, ixr, iyr, sxr, syr, inv_exc)
-                fy_front = fxf * sd + fyf * cd
-                w_dyn = 1.0 - w_kin
-                fx_body = fxf * cd - fyf * sd + fxr - f_roll
-                vx_n += w_dyn * (vx + h * (fx_body + p[P_M] * vy * r) * p[P_INV_MEFF])
-                vy_n += w_dyn * (vy + h * ((fy_front + fyr) * p[P_INV_M] - vx * r))
-                r_n += w_dyn * (r + h * (lf * fy_front - lr * fyr) * p[P_INV_IZ])
-            if w_kin > 0.0:  # kinematic bicycle: no lateral slip, vy = lr r, r = v tan / L
-                fxf, _ = axle_forces_kernel(fxf_d, 0.0, ixf, iyf, sxf, syf, inv_exc)
-                fxr, _ = axle_forces_kernel(fxr_d, 0.0, ixr, iyr, sxr, syr, inv_exc)
-                vx_k = max(vx + h * (fxf * cd + fxr - f_roll) * p[P_INV_MEFF], 0.0)
-                r_k = vx_k * (sd / cd) * p[P_INV_L]
-                vx_n += w_kin * vx_k
-                vy_n += w_kin * lr * r_k
-                r_n += w_kin * r_k
-            # No reverse gear: brakes and rolling resistance stop the car, never back it up.
-            vx, vy, r = max(vx_n, 0.0), vy_n, r_n
-            speed2 = vx * vx + vy * vy
-            if speed2 > v_top * v_top:  # Unity CapSpeed: scale the velocity to the top speed
-                scale = v_top / math.sqrt(speed2)
-                vx *= scale
-                vy *= scale
-            state[i, VX], state[i, VY], state[i, YAW_RATE] = vx, vy, r
-        # Stage 3: pose (semi-implicit: the new velocities move the car).
-        for i in range(n):
-            if use_mask and not active[i]:
-                continue
-            vx, vy, cy, sy = state[i, VX], state[i, VY], aux[i, 5], aux[i, 6]
-            state[i, X] += h * (vx * cy - vy * sy)
-            state[i, Y] += h * (vx * sy + vy * cy)
-            th = h * state[i, YAW_RATE]
-            aux[i, 5], aux[i, 6] = _rotate(cy, sy, th)
-            state[i, YAW] = wrap_angle(state[i, YAW] + th)
+
+
+@numba.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
+def _demands_and_slips(
+    state: np.ndarray,
+    p: np.ndarray,
+    h: float,
+    active: np.ndarray,
+    use_mask: bool,
+    aux: np.ndarray,
+    tmp: np.ndarray,
+) -> None:
+    """Sub-step stage 1: rate-limited steering, drive and brake demands per axle, the
+    kinematic weight and both axles' slips into `tmp` (N, 5)."""
+    lf, lr, v_top, f_roll, share_f = p[P_LF], p[P_LR], p[P_VTOP], p[P_FROLL], p[P_SHAREF]
+    meff_over_h = p[P_MEFF] / h
+    d_step = p[P_STEERRATE] * h
+    for i in range(state.shape[0]):
+        if use_mask and not active[i]:
+            continue
+        vx, vy, r, delta = state[i, VX], state[i, VY], state[i, YAW_RATE], state[i, STEER]
+        cd, sd = aux[i, 3], aux[i, 4]
+        ds = min(max(aux[i, 0] - delta, -d_step), d_step)  # rate-limited steering
+        delta += ds
+        cd, sd = _rotate(cd, sd, ds)
+        aux[i, 3], aux[i, 4] = cd, sd
+        state[i, STEER] = delta
+        speed = math.sqrt(vx * vx + vy * vy)
+        # Drive [N], governed to reach but never pass the top speed.
+        fd = min(aux[i, 1], max((v_top - speed) * meff_over_h + f_roll, 0.0))
+        # Demands per axle (split by static load); brakes oppose the wheel's rolling.
+        vyl = vy + lf * r
+        vxf = vx * cd + vyl * sd
+        tmp[i, 0] = fd * share_f - math.copysign(aux[i, 2] * share_f, vxf)
+        tmp[i, 1] = (fd - aux[i, 2]) * (1.0 - share_f)
+        tmp[i, 2] = min(max((p[P_VDYN] - speed) * p[P_INV_BLEND], 0.0), 1.0)
+        tmp[i, 3] = (vx * sd - vyl * cd) / max(abs(vxf), V_EPS_MPS)
+        tmp[i, 4] = (lr * r - vy) / max(vx, V_EPS_MPS)
+
+
+@numba.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
+def _forces_and_velocities(
+    state: np.ndarray,
+    p: np.ndarray,
+    h: float,
+    active: np.ndarray,
+    use_mask: bool,
+    aux: np.ndarray,
+    tmp: np.ndarray,
+) -> None:
+    """Sub-step stage 2: tyre forces and the new velocities (dynamic and kinematic bicycle,
+    blended by the kinematic weight), capped at the top speed."""
+    lf, lr, v_top, f_roll = p[P_LF], p[P_LR], p[P_VTOP], p[P_FROLL]
+    xe, inv_xe, xa, inv_span = p[P_XE], p[P_INV_XE], p[P_XA], p[P_INV_SPAN]
+    mu_pk, mu_sl, inv_exc = p[P_MU_PK], p[P_MU_SL], p[P_INV_EXCESS]
+    ixf, iyf, ixr, iyr = p[P_IXF], p[P_IYF], p[P_IXR], p[P_IYR]
+    sxf, syf, sxr, syr = p[P_SXF], p[P_SYF], p[P_SXR], p[P_SYR]
+    for i in range(state.shape[0]):
+        if use_mask and not active[i]:
+            continue
+        vx, vy, r = state[i, VX], state[i, VY], state[i, YAW_RATE]
+        cd, sd = aux[i, 3], aux[i, 4]
+        fxf_d, fxr_d, w_kin = tmp[i, 0], tmp[i, 1], tmp[i, 2]
+        vx_n, vy_n, r_n = 0.0, 0.0, 0.0
+        if w_kin < 1.0:  # dynamic bicycle
+            fy0f = p[P_KFZF] * _slip_curve(tmp[i, 3], xe, inv_xe, mu_pk, xa, inv_span, mu_sl)
+            fy0r = p[P_KRZR] * _slip_curve(tmp[i, 4], xe, inv_xe, mu_pk, xa, inv_span, mu_sl)
+            fxf, fyf = axle_forces_kernel(fxf_d, fy0f, ixf, iyf, sxf, syf, inv_exc)
+            fxr, fyr = axle_forces_kernel(fxr_d, fy0r, ixr, iyr, sxr, syr, inv_exc)
+            fy_front = fxf * sd + fyf * cd
+            w_dyn = 1.0 - w_kin
+            fx_body = fxf * cd - fyf * sd + fxr - f_roll
+            vx_n += w_dyn * (vx + h * (fx_body + p[P_M] * vy * r) * p[P_INV_MEFF])
+            vy_n += w_dyn * (vy + h * ((fy_front + fyr) * p[P_INV_M] - vx * r))
+            r_n += w_dyn * (r + h * (lf * fy_front - lr * fyr) * p[P_INV_IZ])
+        if w_kin > 0.0:  # kinematic bicycle: no lateral slip, vy = lr r, r = v tan / L
+            fxf, _ = axle_forces_kernel(fxf_d, 0.0, ixf, iyf, sxf, syf, inv_exc)
+            fxr, _ = axle_forces_kernel(fxr_d, 0.0, ixr, iyr, sxr, syr, inv_exc)
+            vx_k = max(vx + h * (fxf * cd + fxr - f_roll) * p[P_INV_MEFF], 0.0)
+            r_k = vx_k * (sd / cd) * p[P_INV_L]
+            vx_n += w_kin * vx_k
+            vy_n += w_kin * lr * r_k
+            r_n += w_kin * r_k
+        # No reverse gear: brakes and rolling resistance stop the car, never back it up.
+        vx, vy, r = max(vx_n, 0.0), vy_n, r_n
+        speed2 = vx * vx + vy * vy
+        if speed2 > v_top * v_top:  # Unity CapSpeed: scale the velocity to the top speed
+            scale = v_top / math.sqrt(speed2)
+            vx *= scale
+            vy *= scale
+        state[i, VX], state[i, VY], state[i, YAW_RATE] = vx, vy, r
+
+
+@numba.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
+def _pose(state: np.ndarray, h: float, active: np.ndarray, use_mask: bool, aux: np.ndarray) -> None:
+    """Sub-step stage 3: the pose (semi-implicit: the new velocities move the car)."""
+    for i in range(state.shape[0]):
+        if use_mask and not active[i]:
+            continue
+        vx, vy, cy, sy = state[i, VX], state[i, VY], aux[i, 5], aux[i, 6]
+        state[i, X] += h * (vx * cy - vy * sy)
+        state[i, Y] += h * (vx * sy + vy * cy)
+        th = h * state[i, YAW_RATE]
+        aux[i, 5], aux[i, 6] = _rotate(cy, sy, th)
+        state[i, YAW] = wrap_angle(state[i, YAW] + th)
