@@ -14,7 +14,7 @@ import numpy as np
 
 from cosim.scene.arrays import F64, I64, as_array
 from cosim.scene.grid import SegmentGrid, grid_kernel_args
-from cosim.scene.rays import _rect_circles
+from cosim.scene.ray_hits import _rect_circles
 
 _INF = math.inf
 
