@@ -328,7 +328,8 @@ class _TorchModuleActor:
         import torch
 
         with torch.no_grad():
-            x = torch.as_tensor(np.asarray(obs, dtype=np.float32).reshape(-1, self._obs_dim))
+            # a copy: drivers' observations are read-only views of the world's rows
+            x = torch.from_numpy(np.array(obs, dtype=np.float32).reshape(-1, self._obs_dim))
             out = self._module(x).numpy()
         return np.clip(out.astype(np.float64), -1.0, 1.0)
 

@@ -91,7 +91,7 @@ class LaneKeepingPilot:
     def actions(self) -> np.ndarray:
         """(B, 2) steer, throttle of the vehicle in every world, from the current snapshot."""
         idx = sorted(self.drivers)
-        views = build_views(self.world, idx)
+        views = build_views(self.world.snapshot(), idx)
         return np.array([self.drivers[g].act(v) for g, v in zip(idx, views, strict=True)])
 
 

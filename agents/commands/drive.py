@@ -150,11 +150,12 @@ class _Window:
             whole_track_camera,
         )
 
+        snap = world.snapshot()
         if self.track is None:
-            self.track = TrackLines.from_track(world.track)
+            self.track = TrackLines.from_track(snap.track)
             self.mini_cam = whole_track_camera(self.track, MINIMAP, margin_px=6)
-        title = f"race {self.race}/{self.laps}  you: {world.names[self.me]}"
-        frame = frame_from_world(world, self.colours, self.track, title=title)
+        title = f"race {self.race}/{self.laps}  you: {snap.names[self.me]}"
+        frame = frame_from_world(snap, self.colours, self.track, title=title)
         self.view.draw(frame, follow_camera(frame, self.me), self.screen)
         self.mini.draw(frame, self.mini_cam, self.mini_surf)
         pos = (WINDOW[0] - MINIMAP[0] - 8, 8)

@@ -85,10 +85,11 @@ class _Recorder:
         self.rays: list[np.ndarray] | None = [] if rays else None
 
     def snap(self) -> None:
-        w = self.world
-        st = w.state[: w.V]
+        w = self.world.snapshot()
+        n = w.n_vehicles
+        st = w.state[:n]
         speed = np.hypot(st[:, dynamics.VX], st[:, dynamics.VY])
-        t = np.full(w.V, w.time_s(0))
+        t = np.full(n, w.time_s(0))
         self.poses.append(
             np.column_stack(
                 [
@@ -97,22 +98,22 @@ class _Recorder:
                     st[:, dynamics.Y],
                     st[:, dynamics.YAW],
                     speed,
-                    w.status[: w.V],
+                    w.status[:n],
                 ]
             )
         )
-        c = w.geometry.sumo_cars
+        c = w.sumo_cars
         if len(c.ids):
             step = np.full(len(c.ids), len(self.poses) - 1, dtype=np.float64)
             self.cars.append(
                 np.column_stack([step, c.x, c.y, c.yaw, c.length_m, c.width_m, c.speed_mps])
             )
         if self.rays is not None:
-            self.rays.append(w.rays_m[: w.V].astype(np.float32))
+            self.rays.append(w.rays_m[:n].astype(np.float32))
 
     def trajectories(self) -> dict[str, np.ndarray]:
         arr = np.stack(self.poses, axis=1)  # (V, T, 6)
-        return {name: arr[v] for v, name in enumerate(self.world.names)}
+        return {name: arr[v] for v, name in enumerate(self.world.snapshot().names)}
 
 
 def run_race(
@@ -140,16 +141,18 @@ def run_race(
             on_step(world)
         if res.over[0]:
             break
-    finish = world.finish_step[: world.V]
-    finished = world.status[: world.V] == FINISHED
+    snap = world.snapshot()
+    n = snap.n_vehicles
+    finish = snap.finish_step[:n]
+    finished = snap.status[:n] == FINISHED
     winner = None
     if finished.any():
         first = int(np.min(finish[finished]))
-        leaders = [v for v in range(world.V) if finished[v] and finish[v] == first]
-        winner = world.names[leaders[0]] if len(leaders) == 1 else "tie"
+        leaders = [v for v in range(n) if finished[v] and finish[v] == first]
+        winner = snap.names[leaders[0]] if len(leaders) == 1 else "tie"
     records = []
     for v, vc in enumerate(cfg.vehicles):
-        c = world.crashes[v]
+        c = snap.crashes[v]
         records.append(
             LapRecord(
                 race=race,
@@ -159,14 +162,14 @@ def run_race(
                 lane=vc.lane,
                 driver=vc.driver,
                 finished=bool(finished[v]),
-                lap_time_s=round(float(finish[v]) * world.dt_s, 3) if finished[v] else None,
+                lap_time_s=round(float(finish[v]) * snap.dt_s, 3) if finished[v] else None,
                 crashes=int(c.sum()),
                 crash_border=int(c[1]),
                 crash_obstacle=int(c[2]),
                 crash_vehicle=int(c[3]),
                 winner=winner == vc.name,
-                reward=round(float(world.term_sums[v].sum()), 4),
-                status=STATUS_NAMES[int(world.status[v])],
+                reward=round(float(snap.term_sums[v].sum()), 4),
+                status=STATUS_NAMES[int(snap.status[v])],
             )
         )
     return RaceResult(
@@ -174,9 +177,9 @@ def run_race(
         seed=seed,
         records=records,
         winner=winner,
-        accident=bool(world.crashes[: world.V].sum() > 0),
-        duration_s=world.time_s(0),
-        obstacles=world.obstacle_boxes[0].copy(),
+        accident=bool(snap.crashes[:n].sum() > 0),
+        duration_s=snap.time_s(0),
+        obstacles=snap.obstacle_boxes[0].copy(),
         trajectories=rec.trajectories() if rec is not None else {},
         sumo_cars=np.concatenate(rec.cars) if rec is not None and rec.cars else np.zeros((0, 7)),
         rays=np.stack(rec.rays) if rec is not None and rec.rays is not None else None,

@@ -42,5 +42,5 @@ class ExpertPanel:
                 )
             )
             self._episode[b] = w.episode[b]
-        views = build_views(w, [b * w.V + self.slot for b in range(w.B)])
+        views = build_views(w.snapshot(), [b * w.V + self.slot for b in range(w.B)])
         return np.array([e.act(v) for e, v in zip(self.experts, views, strict=True)])

@@ -33,15 +33,16 @@ class PygameEnvRenderer:
         self._last_s = 0.0
 
     def _frame(self, world: WorldBatch, w: int) -> frames.Frame:
+        snap = world.snapshot()
         if id(world) != self._world_id:
             from agents.viz.plots import vehicle_colours
 
             self._world_id = id(world)
-            self._track = frames.TrackLines.from_track(world.track)
-            names = list(world.names)
-            colours = vehicle_colours(names, {v.name: v.color for v in world.cfg.vehicles})
+            self._track = frames.TrackLines.from_track(snap.track)
+            names = list(snap.names)
+            colours = vehicle_colours(names, {v.name: v.color for v in snap.cfg.vehicles})
             self._colours = tuple(colours[n] for n in names)
-        return frames.frame_from_world(world, self._colours, self._track, w, title=world.cfg.name)
+        return frames.frame_from_world(snap, self._colours, self._track, w, title=snap.cfg.name)
 
     def draw(self, world: WorldBatch, w: int, follow: int):
         """The pygame Surface of the current frame."""
@@ -63,7 +64,7 @@ class PygameEnvRenderer:
                 os.environ["SDL_VIDEODRIVER"] = "offscreen"  # headless (CI, check_env): no window
             pygame.display.init()
             self._screen = pygame.display.set_mode(self.size)
-            pygame.display.set_caption(f"coopdrive - {world.cfg.name}")
+            pygame.display.set_caption(f"coopdrive - {world.snapshot().cfg.name}")
         self._screen.blit(self.draw(world, w, follow), (0, 0))
         pygame.event.pump()
         pygame.display.flip()

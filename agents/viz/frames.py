@@ -13,7 +13,7 @@ from cosim.world.status import FINISHED
 if TYPE_CHECKING:
     from agents.runs.replay_io import Replay
     from cosim.scene.track import Track
-    from cosim.world.batch import WorldBatch
+    from cosim.world.snapshot import WorldSnapshot
 
 FOLLOW_PX_PER_M = 6.0
 
@@ -116,21 +116,21 @@ class ReplayFrames:
 
 
 def frame_from_world(
-    world: WorldBatch,
+    world: WorldSnapshot,
     colours: tuple[str, ...],
     track: TrackLines | None = None,
     w: int = 0,
     title: str = "",
 ) -> Frame:
-    """The current frame of world `w` of a running batch."""
+    """The current frame of world `w` of a running batch (read through its snapshot)."""
     from cosim.vehicle import dynamics
 
-    sl = slice(w * world.V, (w + 1) * world.V)
+    sl = slice(w * world.n_vehicles, (w + 1) * world.n_vehicles)
     st = world.state[sl]
     speed = np.hypot(st[:, dynamics.VX], st[:, dynamics.VY])
     status = world.status[sl].astype(np.float64)
     poses = np.column_stack([st[:, dynamics.X], st[:, dynamics.Y], st[:, dynamics.YAW], speed])
-    cars = world.geometry.sumo_cars
+    cars = world.sumo_cars
     sel = cars.world == w
     sumo = np.column_stack(
         [cars.x[sel], cars.y[sel], cars.yaw[sel], cars.length_m[sel], cars.width_m[sel],
@@ -138,16 +138,17 @@ def frame_from_world(
     ).reshape(-1, 6)  # fmt: skip
     fin = world.finish_step[sl]
     laps = tuple(
-        float(fin[v]) * world.dt_s if status[v] == FINISHED else None for v in range(world.V)
+        float(fin[v]) * world.dt_s if status[v] == FINISHED else None
+        for v in range(world.n_vehicles)
     )
     return Frame(
         scenario=world.cfg.name,
         time_s=world.time_s(w),
-        names=tuple(world.names),
-        kinds=tuple(world.kind),
+        names=world.names,
+        kinds=world.kinds,
         colours=tuple(colours),
         poses=np.column_stack([poses, status]),
-        vehicle_size_m=(world.params.length_m, world.params.width_m),
+        vehicle_size_m=(world.length_m, world.width_m),
         sumo_cars=sumo,
         obstacles=world.obstacle_boxes[w],
         lap_times_s=laps,

@@ -72,7 +72,7 @@ class BatchedCore:
         self.n_worlds = n_worlds
         self.n_trainees = len(self.trainees)
         self.n_entries = n_worlds * self.n_trainees
-        self.observation_space = observation_space(self.world.layout.dim)
+        self.observation_space = observation_space(self.world.snapshot().obs_dim)
         self.action_space = action_space()
         self.active = np.ones(self.n_entries, dtype=bool)  # of the observations returned last
         self._ep_return = np.zeros(self.n_entries)
@@ -121,7 +121,7 @@ class BatchedCore:
         infos: list[dict] = [{} for _ in range(self.n_entries)]
         for e in np.flatnonzero(done):
             w, t = divmod(int(e), T)
-            info = vehicle_info(self.world, w, int(self.slots[t]), res)
+            info = vehicle_info(self.world.snapshot(), w, int(self.slots[t]), res)
             info["terminal_observation"] = obs[e].copy()
             info["TimeLimit.truncated"] = bool(res.truncated[w]) and not bool(term[e])
             info["episode"] = {"r": float(self._ep_return[e]), "l": int(self._ep_len[e])}
@@ -139,7 +139,8 @@ class BatchedCore:
             self._ep_return[reset] = 0.0
             self._ep_len[reset] = 0
             self.world.reset_worlds(ended)
-            fresh = self.world.observation.reshape(B, self.world.V, -1)[ended][:, self.slots]
+            snap = self.world.snapshot()
+            fresh = snap.observation.reshape(B, snap.n_vehicles, -1)[ended][:, self.slots]
             obs[reset] = fresh.reshape(len(reset), -1)
             self.active[reset] = True
         return obs, rew, done, infos

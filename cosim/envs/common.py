@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 from gymnasium import spaces
@@ -10,6 +11,9 @@ from gymnasium import spaces
 from cosim.rewards import CRASH_NAMES, TERMS
 from cosim.scenario.loader import load_scenario
 from cosim.scenario.schema import ScenarioConfig
+
+if TYPE_CHECKING:
+    from cosim.world.snapshot import WorldSnapshot
 
 
 def as_config(scenario: str | Path | ScenarioConfig) -> ScenarioConfig:
@@ -47,16 +51,16 @@ def action_array(action: object, shape: tuple[int, ...], what: str) -> np.ndarra
     return arr
 
 
-def vehicle_info(world, w: int, v: int, result=None) -> dict:
+def vehicle_info(world: WorldSnapshot, w: int, v: int, result=None) -> dict:
     """The info dict of vehicle v of world w: reward terms, status, progress, lap time."""
     from cosim.world.status import FINISHED, STATUS_NAMES
 
-    g = w * world.V + v
+    g = w * world.n_vehicles + v
     info = {
         "vehicle": world.names[v],
         "status": STATUS_NAMES[int(world.status[g])],
-        "s_m": float(world.s[g]),
-        "d_m": float(world.d[g]),
+        "s_m": float(world.s_m[g]),
+        "d_m": float(world.d_m[g]),
         "time_s": world.time_s(w),
         "crashes": int(world.crashes[g].sum()),
         "episode_reward_terms": dict(zip(TERMS, world.term_sums[g].tolist(), strict=True)),

@@ -86,7 +86,7 @@ class _Group:
 
         core = self.core
         for w in np.flatnonzero(~done):
-            info = vehicle_info(core.world, int(w), core.slot)
+            info = vehicle_info(core.world.snapshot(), int(w), core.slot)
             info["terminal_observation"] = obs[w].copy()
             info["TimeLimit.truncated"] = True
             info["episode"] = {"r": float(core._ep_return[w]), "l": int(core._ep_len[w])}

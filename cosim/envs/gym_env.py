@@ -92,7 +92,7 @@ class CoopDriveEnv(gym.Env):
         self.render_mode = render_mode
         self.world = WorldBatch(cfg, 1, agents=(trainee,))
         self.slot = cfg.vehicle_names.index(trainee)
-        self.observation_space = observation_space(self.world.layout.dim)
+        self.observation_space = observation_space(self.world.snapshot().obs_dim)
         self.action_space = action_space()
         self._over = True
         self._taken_over = False
@@ -118,7 +118,7 @@ class CoopDriveEnv(gym.Env):
         self._over = False
         if self.render_mode == "human":
             self.render()
-        return obs[0, self.slot].copy(), vehicle_info(self.world, 0, self.slot)
+        return obs[0, self.slot].copy(), vehicle_info(self.world.snapshot(), 0, self.slot)
 
     def _switch_course(self, rng: np.random.Generator) -> None:
         """Rebuild the world on a course drawn from `rng` (if it is not the current one)."""
@@ -143,7 +143,7 @@ class CoopDriveEnv(gym.Env):
         terminated = bool(res.done[0, self.slot])
         truncated = bool(res.truncated[0]) and not terminated
         self._over = terminated or truncated or bool(res.over[0])
-        info = vehicle_info(self.world, 0, self.slot, res)
+        info = vehicle_info(self.world.snapshot(), 0, self.slot, res)
         obs = res.observation[0, self.slot].copy()
         if self.render_mode == "human":
             self.render()

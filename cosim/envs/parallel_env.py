@@ -56,7 +56,7 @@ class CoopDriveParallelEnv(ParallelEnv):
             raise ValueError(f"scenario {cfg.name} has no AV (kind = 'av') to be an agent")
         self.world = WorldBatch(cfg, 1, agents=self.possible_agents)
         self._slot = {a: cfg.vehicle_names.index(a) for a in self.possible_agents}
-        self._obs_space = observation_space(self.world.layout.dim)
+        self._obs_space = observation_space(self.world.snapshot().obs_dim)
         self._act_space = action_space()
         self.agents: list[str] = []
         self._rng = np.random.default_rng()
@@ -78,7 +78,7 @@ class CoopDriveParallelEnv(ParallelEnv):
         obs = self.world.reset(int(self._rng.integers(0, 2**31 - 1)))
         self.agents = list(self.possible_agents)
         observations = {a: obs[0, self._slot[a]].copy() for a in self.agents}
-        infos = {a: vehicle_info(self.world, 0, self._slot[a]) for a in self.agents}
+        infos = {a: vehicle_info(self.world.snapshot(), 0, self._slot[a]) for a in self.agents}
         if self.render_mode == "human":
             self.render()
         return observations, infos
@@ -113,7 +113,7 @@ class CoopDriveParallelEnv(ParallelEnv):
             rew[a] = float(res.reward[0, v])
             term[a] = bool(res.done[0, v])
             trunc[a] = bool(res.truncated[0]) and not term[a]
-            infos[a] = vehicle_info(self.world, 0, v, res)
+            infos[a] = vehicle_info(self.world.snapshot(), 0, v, res)
         self.agents = [a for a in live if not (term[a] or trunc[a])]
         if self.render_mode == "human":
             self.render()

@@ -47,6 +47,7 @@ from cosim.world.episodes import EpisodeMixin
 from cosim.world.fused import FusedStep
 from cosim.world.reference import ReferenceStepMixin, StepBuffers, StepResult
 from cosim.world.shaping import BoxInPath
+from cosim.world.snapshot import WorldSnapshot, snapshot_of
 from cosim.world.status import FINISHED, RACING
 
 LANE_FLAG = {"right": 0, "left": 1}
@@ -107,6 +108,7 @@ class WorldBatch(EpisodeMixin, ReferenceStepMixin):
         self.rng = np.random.default_rng(cfg.seed)
         self._alloc_step_scratch()
         self._started = False
+        self._snapshot: WorldSnapshot | None = None
         # the step on fused numba kernels (cosim.world.fused); False: reference_step, the
         # same results through the separate stages (kept for tests and profiling)
         self.fused = True
@@ -323,6 +325,14 @@ class WorldBatch(EpisodeMixin, ReferenceStepMixin):
         self.observation[rows] = obs[rows]
 
     # -- queries -------------------------------------------------------------------------
+    def snapshot(self) -> WorldSnapshot:
+        """The read-only window outside code reads the world through (`WorldSnapshot`;
+        built again only when the track or the scene geometry was replaced)."""
+        snap = self._snapshot
+        if snap is None or snap.track is not self.track or snap.geometry is not self.geometry:
+            snap = self._snapshot = snapshot_of(self)
+        return snap
+
     def time_s(self, world: int = 0) -> float:
         """Time since world `world`'s episode began [s]."""
         return float(self.steps[world]) * self.dt_s

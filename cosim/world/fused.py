@@ -150,7 +150,7 @@ class FusedStep:
         w = self.world
         drv_idx = [g for g in w.drivers if racing[g]]
         if drv_idx:
-            views = build_views(w, drv_idx)
+            views = build_views(w.snapshot(), drv_idx)
             out = np.clip(act_all([w.drivers[g] for g in drv_idx], views), -1.0, 1.0)
             self.steer[drv_idx] = out[:, 0]
             self.throttle[drv_idx] = out[:, 1]

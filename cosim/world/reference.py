@@ -97,7 +97,7 @@ class ReferenceStepMixin:
         # 2. drivers act on the previous snapshot
         drv_idx = [g for g in self.drivers if racing[g]]
         if drv_idx:
-            views = build_views(self, drv_idx)
+            views = build_views(self.snapshot(), drv_idx)
             out = np.clip(act_all([self.drivers[g] for g in drv_idx], views), -1.0, 1.0)
             steer[drv_idx] = out[:, 0]
             throttle[drv_idx] = out[:, 1]

@@ -1,39 +1,18 @@
-"""Driver views: what each non-learning driver sees at a step, cut from the batch arrays."""
+"""Driver views: what each non-learning driver sees at a step, cut from the world's snapshot."""
 
 from __future__ import annotations
-
-from typing import Any, Protocol
 
 import numpy as np
 
 from cosim.drivers import DriverView
 from cosim.vehicle import dynamics
+from cosim.world.snapshot import WorldSnapshot
 from cosim.world.status import RACING
 
 
-class WorldBatch(Protocol):
-    """What the views read of a `cosim.world.batch.WorldBatch` (so this module does not
-    import the batch that calls it)."""
-
-    V: int
-    status: np.ndarray
-    state: np.ndarray
-    s: np.ndarray
-    d: np.ndarray
-    world_of: np.ndarray
-    observation: np.ndarray
-    obstacle_boxes: list[np.ndarray]
-    obstacle_sd: list[np.ndarray]
-    params: Any
-    geometry: Any
-    track: Any
-
-    def time_s(self, world: int = 0) -> float: ...
-
-
-def _others_of_world(world: WorldBatch, w: int) -> tuple[np.ndarray, np.ndarray]:
+def _others_of_world(world: WorldSnapshot, w: int) -> tuple[np.ndarray, np.ndarray]:
     """Rows (K, 6) x, y, yaw, length, width, speed of every vehicle of world w, and owners."""
-    sl = np.arange(w * world.V, (w + 1) * world.V)
+    sl = np.arange(w * world.n_vehicles, (w + 1) * world.n_vehicles)
     mine = sl[world.status[sl] == RACING]
     st = world.state[mine]
     speed = np.hypot(st[:, dynamics.VX], st[:, dynamics.VY])
@@ -42,12 +21,12 @@ def _others_of_world(world: WorldBatch, w: int) -> tuple[np.ndarray, np.ndarray]
             st[:, dynamics.X],
             st[:, dynamics.Y],
             st[:, dynamics.YAW],
-            np.full(len(mine), world.params.length_m),
-            np.full(len(mine), world.params.width_m),
+            np.full(len(mine), world.length_m),
+            np.full(len(mine), world.width_m),
             speed,
         ]
     )
-    cars = world.geometry.sumo_cars
+    cars = world.sumo_cars
     sel = cars.world == w
     sumo = np.column_stack(
         [
@@ -64,7 +43,7 @@ def _others_of_world(world: WorldBatch, w: int) -> tuple[np.ndarray, np.ndarray]
     return rows, owners
 
 
-def build_views(world: WorldBatch, indices: list[int]) -> list[DriverView]:
+def build_views(world: WorldSnapshot, indices: list[int]) -> list[DriverView]:
     """One `DriverView` per global vehicle index in `indices`."""
     per_world: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = {}
     views = []
@@ -81,8 +60,8 @@ def build_views(world: WorldBatch, indices: list[int]) -> list[DriverView]:
             DriverView(
                 observation=world.observation[g],
                 state=world.state[g],
-                s_m=float(world.s[g]),
-                d_m=float(world.d[g]),
+                s_m=float(world.s_m[g]),
+                d_m=float(world.d_m[g]),
                 obstacles=boxes,
                 others=rows[keep],
                 others_sd=sd[keep],
@@ -93,7 +72,7 @@ def build_views(world: WorldBatch, indices: list[int]) -> list[DriverView]:
     return views
 
 
-def _project_rows(world: WorldBatch, rows: np.ndarray) -> np.ndarray:
+def _project_rows(world: WorldSnapshot, rows: np.ndarray) -> np.ndarray:
     if len(rows) == 0:
         return np.zeros((0, 2))
     s, d, _ = world.track.project(rows[:, :2])
