@@ -4,16 +4,17 @@ from __future__ import annotations
 
 import argparse
 
+from agents.commands.options import SubParsers, command
 
-def add_parser(sub) -> argparse.ArgumentParser:
+HELP = "list the bundled scenarios (run any by name: coopdrive run NAME)"
+DESCRIPTION = """List the scenario files shipped with coopdrive, with the name that finds them
+from any folder (`coopdrive run stage4_bidirectional`), and the bundled matrices (`coopdrive
+evaluate paper`) and curricula (`coopdrive train curriculum`)."""
+
+
+def add_parser(sub: SubParsers) -> argparse.ArgumentParser:
     """The `scenarios` subcommand."""
-    p = sub.add_parser(
-        "scenarios",
-        help="list the bundled scenarios (run any by name: coopdrive run NAME)",
-        description="List the scenario files shipped with coopdrive, with the name that finds "
-        "them from any folder (`coopdrive run stage4_bidirectional`), and the bundled "
-        "matrices (`coopdrive evaluate paper`) and curricula (`coopdrive train curriculum`).",
-    )
+    p = command(sub, "scenarios", help=HELP, description=DESCRIPTION)
     p.add_argument("--paths", action="store_true", help="also print each file's path")
     return p
 

@@ -13,6 +13,7 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import TYPE_CHECKING
 
+from agents.commands.options import SubParsers, add_out_folder, add_seed, command
 from cosim.errors import ConfigError, CoopDriveError
 from cosim.scenario.loader import load_scenario
 from cosim.scenario.schema import ScenarioConfig
@@ -27,18 +28,18 @@ KEYBOARD = "keyboard"
 HOLD_S = 2.0  # [s] the last frame of a race stays up this long before the next race
 
 
-def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
+HELP = "drive a vehicle of a scenario yourself with the keyboard (needs a display)"
+DESCRIPTION = """Open a window and drive one vehicle of a scenario with the arrow keys or WASD
+(up/W throttle, down/S brake, left/A and right/D steer), in real time at the scenario's 10 Hz
+control, beside the scenario's other vehicles and their drivers. Esc or closing the window ends
+(finished races are kept). Writes the same results.csv, results.json, trajectories.png and
+replays/ as `coopdrive run`."""
+EPILOG = "Example: coopdrive drive scenarios/stage4_bidirectional.toml --vehicle red"
+
+
+def add_parser(sub: SubParsers) -> argparse.ArgumentParser:
     """Register `drive` (its arguments; nothing heavy imported here)."""
-    p = sub.add_parser(
-        "drive",
-        help="drive a vehicle of a scenario yourself with the keyboard (needs a display)",
-        description="Open a window and drive one vehicle of a scenario with the arrow keys or "
-        "WASD (up/W throttle, down/S brake, left/A and right/D steer), in real time at the "
-        "scenario's 10 Hz control, beside the scenario's other vehicles and their drivers. "
-        "Esc or closing the window ends (finished races are kept). Writes the same "
-        "results.csv, results.json, trajectories.png and replays/ as `coopdrive run`.",
-        epilog="Example: coopdrive drive scenarios/stage4_bidirectional.toml --vehicle red",
-    )
+    p = command(sub, "drive", help=HELP, description=DESCRIPTION, epilog=EPILOG)
     p.add_argument("scenario", help="scenario file (TOML)")
     p.add_argument(
         "--vehicle",
@@ -46,10 +47,8 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
         help="the vehicle you drive (default: the first human-kind vehicle, else the first)",
     )
     p.add_argument("--laps", type=int, default=1, help="number of races (default: 1)")
-    p.add_argument("--seed", type=int, default=None, help="run seed (default: the file's seed)")
-    p.add_argument(
-        "--out", default=None, help="output folder (default: runs/drive_<scenario name>)"
-    )
+    add_seed(p)
+    add_out_folder(p, "runs/drive_<scenario name>")
     p.add_argument("--rays", action="store_true", help="draw the vehicles' rays")
     p.add_argument(
         "--force", action="store_true", help="replace what an earlier run wrote into --out"

@@ -5,23 +5,23 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from agents.commands.options import SubParsers, command
 from cosim.errors import ConfigError
 
+HELP = "write a trained model as an SB3 zip, ONNX, TorchScript, torch.export or .npz"
+DESCRIPTION = """Convert a model (a shipped name, see `coopdrive models`, or a .npz / SB3 .zip
+file) for other tools: sb3 (PPO.load reads it), onnx (the actor: input 'obs' (batch, 37) ->
+output 'action' (batch, 2), the clipped mean action, for onnxruntime), torchscript
+(torch.jit.load; deprecated by torch 2.13), torch-export (.pt2, torch.export.load), npz
+(coopdrive's own)."""
+EPILOG = "Example: coopdrive export stage4 --format onnx --out stage4.onnx"
 
-def add_parser(sub) -> argparse.ArgumentParser:
+
+def add_parser(sub: SubParsers) -> argparse.ArgumentParser:
     """The `export` subcommand."""
     from agents.policy_formats import FORMATS
 
-    p = sub.add_parser(
-        "export",
-        help="write a trained model as an SB3 zip, ONNX, TorchScript, torch.export or .npz",
-        description="Convert a model (a shipped name, see `coopdrive models`, or a .npz / SB3 "
-        ".zip file) for other tools: sb3 (PPO.load reads it), onnx (the actor: input 'obs' "
-        "(batch, 37) -> output 'action' (batch, 2), the clipped mean action, for "
-        "onnxruntime), torchscript (torch.jit.load; deprecated by torch 2.13), torch-export "
-        "(.pt2, torch.export.load), npz (coopdrive's own).",
-        epilog="Example: coopdrive export stage4 --format onnx --out stage4.onnx",
-    )
+    p = command(sub, "export", help=HELP, description=DESCRIPTION, epilog=EPILOG)
     p.add_argument("model", help="shipped model name (e.g. stage4) or a .npz / .zip file")
     p.add_argument("--format", required=True, choices=FORMATS, help="output format")
     p.add_argument("--out", required=True, help="file to write (e.g. stage4.onnx)")

@@ -7,32 +7,43 @@ import sys
 import time
 from pathlib import Path
 
+from agents.commands.options import SubParsers, command
 from cosim.errors import ConfigError, NetworkError
 
 CLI = "command line"
 
 
-def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
+NET_HELP = "make courses: generate seeded ones, import OSM, build the track zoo"
+NET_DESCRIPTION = """Make SUMO networks that coopdrive can drive, each with a scenario file that
+`coopdrive check` accepts. See docs/tracks.md."""
+GEN_HELP = "a seeded procedural two-lane loop (same seed, same .net.xml byte for byte)"
+GEN_DESCRIPTION = """Draw a closed two-lane urban loop from SEED (straights, arcs either way
+down to --min-radius-m at the lane centre, hairpins, chicanes, S-bends, angular polyline corners
+like OSM's), write course.{nod,edg,typ}.xml, build course.net.xml with netconvert and write
+scenario.toml (two lane_keeping cars, random boxes)."""
+GEN_EPILOG = (
+    "Example: coopdrive net generate --seed 7 --out courses/seed7 && coopdrive check "
+    "courses/seed7/scenario.toml"
+)
+OSM_HELP = "an OSM extract as a network + scenario on its longest two-lane route"
+OSM_DESCRIPTION = """Build FILE.osm with netconvert's OSM import (docs/tracks.md lists the
+options), pick the longest route of edges with two lanes in one direction (or the --route edges)
+and write <name>.net.xml and scenario.toml into --out."""
+OSM_EPILOG = "Example: coopdrive net import-osm town.osm --out courses/town"
+ZOO_HELP = "list or build the track zoo's training or test set"
+ZOO_DESCRIPTION = """The track zoo: committed seeds of generated courses
+(sumo_net/track_zoo/train.toml, test.toml), built on demand into the cache. Prints one line per
+course."""
+ZOO_EPILOG = "Example: coopdrive net zoo test --build"
+
+
+def add_parser(sub: SubParsers) -> argparse.ArgumentParser:
     """Register `net` and its subcommands (light: nothing heavy imported here)."""
-    net = sub.add_parser(
-        "net",
-        help="make courses: generate seeded ones, import OSM, build the track zoo",
-        description="Make SUMO networks that coopdrive can drive, each with a scenario file "
-        "that `coopdrive check` accepts. See docs/tracks.md.",
-    )
+    net = command(sub, "net", help=NET_HELP, description=NET_DESCRIPTION)
     nsub = net.add_subparsers(dest="SUBCOMMAND", metavar="SUBCOMMAND")
     net.set_defaults(net_parser=net)  # `run` prints its help when no SUBCOMMAND is given
 
-    gen = nsub.add_parser(
-        "generate",
-        help="a seeded procedural two-lane loop (same seed, same .net.xml byte for byte)",
-        description="Draw a closed two-lane urban loop from SEED (straights, arcs either way "
-        "down to --min-radius-m at the lane centre, hairpins, chicanes, S-bends, angular "
-        "polyline corners like OSM's), write course.{nod,edg,typ}.xml, build course.net.xml "
-        "with netconvert and write scenario.toml (two lane_keeping cars, random boxes).",
-        epilog="Example: coopdrive net generate --seed 7 --out courses/seed7 && "
-        "coopdrive check courses/seed7/scenario.toml",
-    )
+    gen = command(nsub, "generate", help=GEN_HELP, description=GEN_DESCRIPTION, epilog=GEN_EPILOG)
     gen.add_argument("--seed", type=int, required=True, help="course seed, 0..2^31-1")
     gen.add_argument("--out", required=True, help="output folder (created)")
     gen.add_argument("--min-length-m", type=float, default=400.0, help="default: 400 (>= 400)")
@@ -47,27 +58,14 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     gen.add_argument("--boxes", type=int, default=2, help="boxes per race in scenario.toml (0-4)")
     gen.set_defaults(func=generate_command)
 
-    osm = nsub.add_parser(
-        "import-osm",
-        help="an OSM extract as a network + scenario on its longest two-lane route",
-        description="Build FILE.osm with netconvert's OSM import (docs/tracks.md lists the "
-        "options), pick the longest route of edges with two lanes in one direction (or the "
-        "--route edges) and write <name>.net.xml and scenario.toml into --out.",
-        epilog="Example: coopdrive net import-osm town.osm --out courses/town",
-    )
+    osm = command(nsub, "import-osm", help=OSM_HELP, description=OSM_DESCRIPTION, epilog=OSM_EPILOG)
     osm.add_argument("osm_file", help="OSM XML file (.osm)")
     osm.add_argument("--out", required=True, help="output folder (created)")
     osm.add_argument("--route", default=None, help="comma list of edge ids (default: longest)")
     osm.add_argument("--boxes", type=int, default=2, help="boxes per race in scenario.toml (0-4)")
     osm.set_defaults(func=import_osm_command)
 
-    zoo = nsub.add_parser(
-        "zoo",
-        help="list or build the track zoo's training or test set",
-        description="The track zoo: committed seeds of generated courses (sumo_net/track_zoo/"
-        "train.toml, test.toml), built on demand into the cache. Prints one line per course.",
-        epilog="Example: coopdrive net zoo test --build",
-    )
+    zoo = command(nsub, "zoo", help=ZOO_HELP, description=ZOO_DESCRIPTION, epilog=ZOO_EPILOG)
     zoo.add_argument("set", choices=("train", "validation", "test"), help="which set")
     zoo.add_argument("--build", action="store_true", help="build the courses (cached)")
     zoo.add_argument("--limit", type=int, default=None, help="only the first N courses")

@@ -5,21 +5,20 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from agents.commands.options import SubParsers, command
 from agents.runs.limits import check_range
 from cosim.errors import ConfigError
 
+HELP = "plot the training curves of a `coopdrive train --out` folder (PNG)"
+DESCRIPTION = """Per stage of a training folder (DIR/<stage>/episodes.csv): the episode reward
+against PPO steps with a rolling mean over episodes (paper Figure A.5), the evaluations'
+crash-free share, and the mean per-episode sum of each reward term, stacked. Writes one PNG."""
+EPILOG = "Example: coopdrive plot-training runs/curriculum --out curves.png"
 
-def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
+
+def add_parser(sub: SubParsers) -> argparse.ArgumentParser:
     """Register the `plot-training` subcommand (light: no heavy imports here)."""
-    p = sub.add_parser(
-        "plot-training",
-        help="plot the training curves of a `coopdrive train --out` folder (PNG)",
-        description="Per stage of a training folder (DIR/<stage>/episodes.csv): the episode "
-        "reward against PPO steps with a rolling mean over episodes (paper Figure A.5), the "
-        "evaluations' crash-free share, and the mean per-episode sum of each reward term, "
-        "stacked. Writes one PNG.",
-        epilog="Example: coopdrive plot-training runs/curriculum --out curves.png",
-    )
+    p = command(sub, "plot-training", help=HELP, description=DESCRIPTION, epilog=EPILOG)
     p.add_argument("folder", help="training output folder (holds <stage>/episodes.csv)")
     p.add_argument(
         "--out", default=None, help="PNG file to write (default: DIR/training_curves.png)"

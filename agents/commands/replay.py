@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
+from agents.commands.options import SubParsers, command
 from agents.runs.limits import MAX_LAPS, check_range
 from cosim.errors import ConfigError, CoopDriveError, clip
 
@@ -17,18 +18,18 @@ DEFAULT_SIZE = (640, 480)
 MAX_SIDE_PX = 4096
 
 
-def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
+HELP = "an animated GIF of a recorded race of a `run` output folder"
+DESCRIPTION = """Draw race N of a `coopdrive run` output folder (its replays/race_NNNN.npz)
+top-down into an animated GIF: track, lanes, obstacles, the controlled vehicles, SUMO's own cars
+(orange), optionally the rays, and a HUD. For SUMO's own view, set [sumo] fcd_output = true in
+the scenario: `run` then also writes each race's --fcd-output into OUT/fcd/race_NNNN.fcd.xml
+(open it with sumo-gui or SUMO's tools)."""
+EPILOG = "Example: coopdrive replay runs/stage4 --race 1 --out race1.gif --rays"
+
+
+def add_parser(sub: SubParsers) -> argparse.ArgumentParser:
     """Register `replay` (its arguments; nothing heavy imported here)."""
-    p = sub.add_parser(
-        "replay",
-        help="an animated GIF of a recorded race of a `run` output folder",
-        description="Draw race N of a `coopdrive run` output folder (its replays/race_NNNN.npz) "
-        "top-down into an animated GIF: track, lanes, obstacles, the controlled vehicles, "
-        "SUMO's own cars (orange), optionally the rays, and a HUD. For SUMO's own view, set "
-        "[sumo] fcd_output = true in the scenario: `run` then also writes each race's "
-        "--fcd-output into OUT/fcd/race_NNNN.fcd.xml (open it with sumo-gui or SUMO's tools).",
-        epilog="Example: coopdrive replay runs/stage4 --race 1 --out race1.gif --rays",
-    )
+    p = command(sub, "replay", help=HELP, description=DESCRIPTION, epilog=EPILOG)
     p.add_argument("results", help="output folder of `coopdrive run` (holds replays/)")
     p.add_argument("--race", type=int, default=1, help="race number, 1-based (default: 1)")
     p.add_argument("--out", required=True, help="GIF file to write, e.g. race1.gif")

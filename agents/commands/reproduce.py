@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from agents.commands.options import SubParsers, add_quiet, command
 from agents.runs.limits import MAX_LAPS, MAX_WORKERS, check_range
 from cosim.errors import ConfigError
 
@@ -33,19 +34,18 @@ RESOLVED = "reproduce_matrix.toml"
 NEEDS_OWN_MODELS = frozenset({"caring_off"})
 
 
-def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
+HELP = "run every experiment of the paper and write OUT/report.md (resumable)"
+DESCRIPTION = """Run the paper's experiments (scenarios/matrices/paper.toml) with the shipped
+models through `coopdrive evaluate` (rerun to continue after an interruption), then write
+OUT/report.md: per-lap tables, the stage statistics, the solo race and mixed traffic against the
+human-driver population, trajectories, the summary figure and (with --training) the training
+curves, each beside the paper's numbers with 95 % confidence intervals."""
+EPILOG = "Example: coopdrive reproduce --races 100 --out runs/reproduce"
+
+
+def add_parser(sub: SubParsers) -> argparse.ArgumentParser:
     """Register the `reproduce` subcommand (light: no heavy imports here)."""
-    p = sub.add_parser(
-        "reproduce",
-        help="run every experiment of the paper and write OUT/report.md (resumable)",
-        description="Run the paper's experiments (scenarios/matrices/paper.toml) with the "
-        "shipped models through `coopdrive evaluate` (rerun to continue after an "
-        "interruption), then write OUT/report.md: per-lap tables, the stage statistics, the "
-        "solo race and mixed traffic against the human-driver population, trajectories, "
-        "the summary figure and (with --training) the training curves, each beside the "
-        "paper's numbers with 95 % confidence intervals.",
-        epilog="Example: coopdrive reproduce --races 100 --out runs/reproduce",
-    )
+    p = command(sub, "reproduce", help=HELP, description=DESCRIPTION, epilog=EPILOG)
     p.add_argument(
         "--races",
         type=int,
@@ -97,7 +97,7 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
         action="store_true",
         help="no new races: rebuild the report from OUT's results",
     )
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_quiet(p)
     return p
 
 

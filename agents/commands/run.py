@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from agents.commands.options import SubParsers, add_out_folder, add_quiet, add_seed, command
 from agents.runs.checks import (
     check_laps_and_seed,
     check_scenario,
@@ -30,32 +31,32 @@ if TYPE_CHECKING:
     from cosim.world.batch import WorldBatch
 
 
-def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
+HELP = "run the races of a scenario and write per-lap results and a trajectory plot"
+DESCRIPTION = """Run the races of a scenario: each race starts every vehicle at the start line
+and ends when all have finished or the time limit is reached. Prints a per-lap table and writes
+results.csv, results.json and trajectories.png into --out. Each race is stored in OUT/races/ as
+it ends: after an interruption (exit 130), the same command with --resume runs only the rest.
+Exit status: 0 done, 1 runtime failure (SUMO died, I/O), 2 bad input (nothing written), 130
+interrupted."""
+
+
+def add_parser(sub: SubParsers) -> argparse.ArgumentParser:
     """Register `run` (its arguments; nothing heavy imported here)."""
-    p = sub.add_parser(
-        "run",
-        help="run the races of a scenario and write per-lap results and a trajectory plot",
-        description="Run the races of a scenario: each race starts every vehicle at the start "
-        "line and ends when all have finished or the time limit is reached. Prints a per-lap "
-        "table and writes results.csv, results.json and trajectories.png into --out. Each race "
-        "is stored in OUT/races/ as it ends: after an interruption (exit 130), the same command "
-        "with --resume runs only the rest. Exit status: 0 done, 1 runtime failure (SUMO died, "
-        "I/O), 2 bad input (nothing written), 130 interrupted.",
-    )
+    p = command(sub, "run", help=HELP, description=DESCRIPTION)
     p.add_argument(
         "scenario", help="scenario name (e.g. stage4_bidirectional) or file (TOML)"
     )
     p.add_argument(
         "--laps", type=int, default=None, help="number of races (default: the file's laps)"
     )
-    p.add_argument("--seed", type=int, default=None, help="run seed (default: the file's seed)")
-    p.add_argument("--out", default=None, help="output folder (default: runs/<scenario name>)")
+    add_seed(p)
+    add_out_folder(p, "runs/<scenario name>")
     p.add_argument("--gui", action="store_true", help="watch in sumo-gui (needs a display)")
     p.add_argument(
         "--delay", type=float, default=None, metavar="MS",
         help="with --gui: wait MS milliseconds per 0.1 s step (default 100: real time)",
     )  # fmt: skip
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_quiet(p)
     p.add_argument(
         "--no-record", action="store_true", help="do not write replays/race_NNNN.npz recordings"
     )

@@ -11,29 +11,28 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from agents.commands.options import SubParsers, add_out_folder, add_quiet, command
 from cosim.errors import ConfigError
 
+HELP = "train the four-stage PPO curriculum (imitation warm-up, PPO, evaluation)"
+DESCRIPTION = """Train the stages of a curriculum file in order, each from the previous stage's
+weights. Writes per stage: episodes.csv, evals.csv, checkpoints, policy.npz and manifest.json;
+TensorBoard logs under OUT/tensorboard. Ctrl-C saves; --resume continues."""
 
-def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
+
+def add_parser(sub: SubParsers) -> argparse.ArgumentParser:
     """Register `train` (its arguments; nothing heavy imported here)."""
-    p = sub.add_parser(
-        "train",
-        help="train the four-stage PPO curriculum (imitation warm-up, PPO, evaluation)",
-        description="Train the stages of a curriculum file in order, each from the previous "
-        "stage's weights. Writes per stage: episodes.csv, evals.csv, checkpoints, policy.npz "
-        "and manifest.json; TensorBoard logs under OUT/tensorboard. Ctrl-C saves; --resume "
-        "continues.",
-    )
+    p = command(sub, "train", help=HELP, description=DESCRIPTION)
     p.add_argument("curriculum", help="curriculum file, e.g. scenarios/curriculum.toml")
     p.add_argument(
         "--stage", type=int, default=1, help="start at stage N (earlier stages from --out)"
     )
     p.add_argument("--resume", action="store_true", help="continue an interrupted run in --out")
-    p.add_argument("--out", default=None, help="output folder (default: runs/train/<name>)")
+    add_out_folder(p, "runs/train/<name>")
     p.add_argument(
         "--ship", action="store_true", help="copy the trained models to agents/models/"
     )
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_quiet(p)
     p.add_argument("--backend", choices=("local", "ray"), default="local",
                        help="where PPO's worlds run: this process, or Ray actors")  # fmt: skip
     p.add_argument("--workers", type=int, default=None,
