@@ -33,28 +33,6 @@ def _max_seg(ref_s: np.ndarray) -> float:
 
 
 @numba.njit(cache=True)
-def _project_one(
-    ref: np.ndarray,
-    nrm: np.ndarray,
-    ref_s: np.ndarray,
-    px: float,
-    py: float,
-    lo: int,
-    hi: int,
-    first: int,
-    lmax: float,
-) -> tuple[float, float, int]:
-    """(s, d, segment) of point (px, py); nearest segment searched in [lo, hi], ``first`` first.
-
-    lmax is the longest segment length [m] of ref (used to prune far segments).
-    """
-    j = _nearest_segment(ref, px, py, lo, hi, first, lmax)
-    t, j = _frame_parameter(ref, nrm, px, py, j)
-    s, d = _frame_coordinates(ref, nrm, ref_s, px, py, j, t)
-    return s, d, j
-
-
-@numba.njit(cache=True)
 def _nearest_segment(
     ref: np.ndarray, px: float, py: float, lo: int, hi: int, first: int, lmax: float
 ) -> int:
@@ -142,8 +120,29 @@ def _frame_coordinates(
     if (t < 0.0 or t > 1.0) and dx * dx + dy * dy > 0.0:  # extrapolate orthogonally
         t = ((px - ax) * dx + (py - ay) * dy) / (dx * dx + dy * dy)
     d = (px - ax - t * dx) * nx + (py - ay - t * dy) * ny
-    s = ref_s[j] + t * (ref_s[j + 1] - ref_s[j])
-    return s, d
+    return ref_s[j] + t * (ref_s[j + 1] - ref_s[j]), d
+
+
+@numba.njit(cache=True)
+def _project_one(
+    ref: np.ndarray,
+    nrm: np.ndarray,
+    ref_s: np.ndarray,
+    px: float,
+    py: float,
+    lo: int,
+    hi: int,
+    first: int,
+    lmax: float,
+) -> tuple[float, float, int]:
+    """(s, d, segment) of point (px, py); nearest segment searched in [lo, hi], ``first`` first.
+
+    lmax is the longest segment length [m] of ref (used to prune far segments).
+    """
+    j = _nearest_segment(ref, px, py, lo, hi, first, lmax)
+    t, j = _frame_parameter(ref, nrm, px, py, j)
+    s, d = _frame_coordinates(ref, nrm, ref_s, px, py, j, t)
+    return s, d, j
 
 
 @numba.njit(cache=True)

@@ -188,14 +188,9 @@ def _commands(
 
 @numba.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
 def _demands_and_slips(
-    state: np.ndarray,
-    p: np.ndarray,
-    h: float,
-    active: np.ndarray,
-    use_mask: bool,
-    aux: np.ndarray,
-    tmp: np.ndarray,
-) -> None:
+    state: np.ndarray, p: np.ndarray, h: float, active: np.ndarray, use_mask: bool,
+    aux: np.ndarray, tmp: np.ndarray,
+) -> None:  # fmt: skip
     """Sub-step stage 1: rate-limited steering, drive and brake demands per axle, the
     kinematic weight and both axles' slips into `tmp` (N, 5)."""
     lf, lr, v_top, f_roll, share_f = p[P_LF], p[P_LR], p[P_VTOP], p[P_FROLL], p[P_SHAREF]
@@ -226,14 +221,9 @@ def _demands_and_slips(
 
 @numba.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
 def _forces_and_velocities(
-    state: np.ndarray,
-    p: np.ndarray,
-    h: float,
-    active: np.ndarray,
-    use_mask: bool,
-    aux: np.ndarray,
-    tmp: np.ndarray,
-) -> None:
+    state: np.ndarray, p: np.ndarray, h: float, active: np.ndarray, use_mask: bool,
+    aux: np.ndarray, tmp: np.ndarray,
+) -> None:  # fmt: skip
     """Sub-step stage 2: tyre forces and the new velocities (dynamic and kinematic bicycle,
     blended by the kinematic weight), capped at the top speed."""
     lf, lr, v_top, f_roll = p[P_LF], p[P_LR], p[P_VTOP], p[P_FROLL]
