@@ -189,8 +189,9 @@ def term_bins(
 
 
 def term_colour(term: str) -> tuple[float, ...]:
-    """A fixed colour per reward term (the same in every panel)."""
-    return plt.get_cmap("tab10")(TERMS.index(term) % 10)
+    """A fixed colour per reward term (the same in every panel): tab10, then tab20b's."""
+    i = TERMS.index(term)
+    return plt.get_cmap("tab10")(i) if i < 10 else plt.get_cmap("tab20b")((4 * i + 1) % 20)
 
 
 def _steps_axis(ax) -> None:
