@@ -91,7 +91,8 @@ def test_run_refuses_bad_scenario(path: Path, tmp_path, capfd) -> None:
     expect, named = _header(path)
     out = tmp_path / "out"
     argv = ["run", str(path), "--laps", "1", "--out", str(out)]
-    rc, lines = _run_bad(argv, capfd, 1.0 if path.name in HANGS else 4.0)
+    # a hang guard, not a speed test: generous for a loaded 2-core machine
+    rc, lines = _run_bad(argv, capfd, 1.0 if path.name in HANGS else 20.0)
     assert rc == 2, lines
     named_path = (path.parent / named).resolve() if named != path.name else path
     _assert_one_line(lines, *expect)
