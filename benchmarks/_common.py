@@ -137,8 +137,8 @@ class CheapController:
             ]
         )
         self.g = (np.arange(world.B)[:, None] * world.V + world.agent_slots[None, :]).reshape(-1)
-        self.world_of = world.world_of[self.g]
-        self.lane = world.lane[self.g]
+        self.world_of = world.vehicles.world_of[self.g]
+        self.lane = world.vehicles.lane[self.g]
         self.front = np.flatnonzero(np.abs(np.degrees(world.ray_angles_rad)) <= 4.5)
         self.shape = (world.B, len(world.agent_slots), 2)
 
@@ -154,9 +154,9 @@ class CheapController:
     def actions(self) -> np.ndarray:
         """(B, A, 2) steer, throttle in [-1, 1] for the world's agents."""
         w, t, p, g = self.world, self.world.track, self.world.params, self.g
-        st = w.state[g]
+        st = w.vehicles.state[g]
         v = np.hypot(st[:, dynamics.VX], st[:, dynamics.VY])
-        s = w.s[g]
+        s = w.vehicles.s[g]
         s_t = s + self.LOOKAHEAD_MIN_M + self.LOOKAHEAD_S * v
         off = np.stack([np.interp(s_t, t.s, t.lane_offsets_m[k]) for k in range(2)])
         own = np.where(self.lane == 0, off[0], off[1])
@@ -238,13 +238,13 @@ class BackgroundTraffic:
         self.bridge.add_route(route_id, [w.sumo.edge_id(0, e) for e in self.route[k:]])
 
     def _sim_add(self, vid: str, route_id: str, pos_m: float, lane: int, speed: Any) -> None:
-        self.bridge.add_traffic_vehicle(
+        self.bridge.vehicles.add_traffic_vehicle(
             vid, route_id=route_id, type_id=HUMAN_TYPE, depart_pos_m=pos_m,
             depart_lane=lane, depart_speed=speed,
         )  # fmt: skip
 
     def _sim_remove(self, vid: str) -> None:
-        self.bridge.remove(vid)
+        self.bridge.vehicles.remove(vid)
 
     def _present(self) -> set[str]:
         return set(self.world.geometry.sumo_cars.ids)
@@ -260,7 +260,7 @@ class BackgroundTraffic:
         w = self.world
         self.bridge = w.sumo.bridge
         boxes = w.obstacle_sd[0][:, 0] if len(w.obstacle_sd[0]) else np.zeros(0)
-        self.spread(float(w.s.max()) + 12.0, boxes)
+        self.spread(float(w.vehicles.s.max()) + 12.0, boxes)
 
     def spread(self, block_end_s: float, boxes_s: np.ndarray) -> None:
         """Spread `target` cars over both lanes from `block_end_s` [m] on, away from the

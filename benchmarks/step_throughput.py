@@ -111,18 +111,22 @@ class WorldCase:
         import cosim.world.step_state as kernels
 
         w, sumo, geo = self.world, self.world.sumo, self.world.geometry
-        w._push_to_sumo = prof.wrap("sumo.move", w._push_to_sumo)
-        sumo.move_front = prof.wrap("sumo.move", sumo.move_front)
-        sumo.step = prof.wrap("sumo.step", sumo.step)
-        sumo.read_cars = prof.wrap("sumo.read", sumo.read_cars)
-        kernels.front = prof.wrap("kernel.front", kernels.front)
-        kernels.dynamics = prof.wrap("kernel.front", kernels.dynamics)
-        kernels.post = prof.wrap("kernel.post", kernels.post)
-        kernels.observe = prof.wrap("kernel.observe", kernels.observe)
-        geo.set_sumo_cars = prof.wrap("rest.sumo_rects", geo.set_sumo_cars)
-        w._check_actions = prof.wrap("rest.checks", w._check_actions)
-        w._retry_waiting = prof.wrap("rest.checks", w._retry_waiting)
-        w._handle_crashes = prof.wrap("rest.crashes", w._handle_crashes)
+        stages: tuple[tuple[Any, str, str], ...] = (
+            (w, "_push_to_sumo", "sumo.move"),
+            (sumo, "move_front", "sumo.move"),
+            (sumo, "step", "sumo.step"),
+            (sumo, "read_cars", "sumo.read"),
+            (kernels, "front", "kernel.front"),
+            (kernels, "dynamics", "kernel.front"),
+            (kernels, "post", "kernel.post"),
+            (kernels, "observe", "kernel.observe"),
+            (geo, "set_sumo_cars", "rest.sumo_rects"),
+            (w, "_check_actions", "rest.checks"),
+            (w.episodes, "retry_waiting", "rest.checks"),
+            (w.episodes, "handle_crashes", "rest.crashes"),
+        )
+        for owner, attr, label in stages:
+            setattr(owner, attr, prof.wrap(label, getattr(owner, attr)))
 
     def run(self, n: int, seed: int) -> dict[str, Any]:
         """Reset with `seed`, then n world steps; an episode that ends is restarted untimed."""
@@ -131,14 +135,14 @@ class WorldCase:
         bg.populate()
         if self.prof is not None:
             self.prof.reset()
-        crashes0 = int(w.crashes.sum())
+        crashes0 = int(w.vehicles.crashes.sum())
         elapsed, racing = 0.0, 0
         for _ in range(n):
             acts = ctl.actions()
             t0 = now()
             res = w.step(acts)
             elapsed += now() - t0
-            racing += int((w.status == 0).sum())
+            racing += int((w.vehicles.status == 0).sum())
             bg.after_step()
             if res.over.any():
                 w.reset_worlds(np.flatnonzero(res.over))
@@ -147,7 +151,7 @@ class WorldCase:
             "steps": n,
             "agent_steps": n * self.n_agents,
             "racing_fraction": racing / (n * w.N),
-            "crashes": int(w.crashes.sum()) - crashes0,
+            "crashes": int(w.vehicles.crashes.sum()) - crashes0,
             "background_cars": bg.mean_present(),
         }
         if self.prof is not None:

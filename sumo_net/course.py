@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from sumo_net.build import build_network
-from sumo_net.design import Arc, Straight, sample_pieces
+from sumo_net.design import Arc, Straight, plain_sources, sample_pieces
 from sumo_net.generator import (
     GENERATOR_VERSION,
     Atom,
@@ -39,10 +39,7 @@ from sumo_net.generator import (
 )
 
 NAME = "course"
-TYPE_ID = "urban2"
-N_LANES = 2
 MAX_EDGE_M = 25.0  # [m] edges at most this long (SUMO's moveToXY scans nearby shapes)
-PRIORITY = 3
 
 
 @dataclass(frozen=True)
@@ -57,11 +54,6 @@ class BuiltCourse:
     features: tuple[str, ...]
     junction_kinks: int  # polyline vertices that sit on a node (angular junctions)
     attempt: int = 0  # the RNG stream (seed, attempt) of the course that was kept
-
-
-def _fmt(v: float) -> str:
-    s = f"{v:.4f}"
-    return "0.0000" if s == "-0.0000" else s
 
 
 def _split(atoms: Sequence[Atom]) -> list[Atom]:
@@ -119,25 +111,9 @@ def render_sources(course: Course) -> dict[str, str]:
         f"params {json.dumps(p.as_dict(), sort_keys=True)} -->\n"
     )
     n = len(shapes)
-    nod = [header, "<nodes>\n"]
-    for i, pts in enumerate(shapes):
-        x, y = pts[0]
-        nod.append(f'    <node id="n{i}" x="{_fmt(x)}" y="{_fmt(y)}" type="priority"/>\n')
-    nod.append("</nodes>\n")
-    edg = [header, "<edges>\n"]
-    for i, pts in enumerate(shapes):
-        shape = " ".join(f"{_fmt(a)},{_fmt(b)}" for a, b in pts)
-        edg.append(
-            f'    <edge id="e{i + 1}" from="n{i}" to="n{(i + 1) % n}" type="{TYPE_ID}"'
-            f' spreadType="center"\n          shape="{shape}"/>\n'
-        )
-    edg.append("</edges>\n")
-    typ = (
-        f"{header}<types>\n"
-        f'    <type id="{TYPE_ID}" numLanes="{N_LANES}" width="{p.lane_width_m:g}"'
-        f' speed="{p.speed_mps:g}" priority="{PRIORITY}"/>\n</types>\n'
-    )
-    return {"nod": "".join(nod), "edg": "".join(edg), "typ": typ}
+    nodes = [(f"n{i}", pts[0][0], pts[0][1]) for i, pts in enumerate(shapes)]
+    edges = [(f"e{i + 1}", f"n{i}", f"n{(i + 1) % n}", pts) for i, pts in enumerate(shapes)]
+    return plain_sources(header, nodes, edges, f"{p.lane_width_m:g}", f"{p.speed_mps:g}")
 
 
 def route_of(course: Course) -> tuple[str, ...]:

@@ -76,7 +76,7 @@ class LaneKeepingPilot:
             drv.reset(
                 DriverContext(
                     vehicle_name=w.names[self.slot],
-                    lane=int(w.lane[g] if self.lane is None else self.lane),
+                    lane=int(w.vehicles.lane[g] if self.lane is None else self.lane),
                     kind=w.kind[self.slot],
                     track=w.track,
                     params=w.params,

@@ -24,6 +24,7 @@ from typing import Any
 from agents.commands.options import SubParsers, add_quiet, command
 from agents.runs.limits import MAX_LAPS, MAX_WORKERS, check_range
 from cosim.errors import ConfigError
+from cosim.scenario.files import toml_value
 
 REPO = Path(__file__).resolve().parents[2]
 PAPER_MATRIX = REPO / "scenarios" / "matrices" / "paper.toml"
@@ -228,27 +229,6 @@ def plan_cells(files: list[Path], races: int | None, models: dict[str, Path]) ->
     return plan
 
 
-def _toml_value(v: Any) -> str:
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, int):
-        return str(v)
-    if isinstance(v, float):
-        return "inf" if v == math.inf else "-inf" if v == -math.inf else repr(v)
-    if isinstance(v, str):
-        return json.dumps(v)
-    if isinstance(v, (list, tuple)):
-        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
-    if isinstance(v, dict):
-        keys = [k if re.fullmatch(r"[A-Za-z0-9_\-]+", k) else json.dumps(k) for k in v]
-        return (
-            "{ "
-            + ", ".join(f"{k} = {_toml_value(x)}" for k, x in zip(keys, v.values(), strict=True))
-            + " }"
-        )
-    raise TypeError(f"cannot write {type(v).__name__} to TOML")
-
-
 def matrix_toml(cells: list[dict[str, Any]], name: str = "reproduce") -> str:
     """The resolved matrix as a `coopdrive evaluate` file (every cell explicit)."""
     lines = [
@@ -259,7 +239,7 @@ def matrix_toml(cells: list[dict[str, Any]], name: str = "reproduce") -> str:
     ]
     for c in cells:
         lines.append("[[cells]]")
-        lines += [f"{k} = {_toml_value(v)}" for k, v in c.items() if v not in ({}, None)]
+        lines += [f"{k} = {toml_value(v)}" for k, v in c.items() if v not in ({}, None)]
         lines.append("")
     return "\n".join(lines)
 
@@ -362,7 +342,7 @@ def run(args: argparse.Namespace) -> int:
         inp.trajectories_note = f"The rerun of the races failed: {err}"
     if training is not None:
         inp.training_png = training_figure(training, out / "figures" / "training_curves.png")
-        inp.training_note = f"Training folder: {training}."
+        inp.training_note = f"Training folder: {_rel(training)}."
     report = build_report(rs, out, inp)
     print(f"wrote {report} ({len(rs.labels())} cells with results; evaluation {wall:.0f} s)")
     return rc

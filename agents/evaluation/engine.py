@@ -2,7 +2,7 @@
 
 `evaluate` validates the whole matrix first (nothing is written on bad input), then runs
 the races not yet in ``OUT/results.jsonl`` on local worker processes or on Ray, appending
-each race's row as it ends, and writes ``matrix.json`` (the cells, `agents.evaluation.cell`)
+each race's row as it ends, and writes ``matrix.json`` (the cells, `agents.runs.cell`)
 and ``summary.json``. `coopdrive evaluate` and `coopdrive reproduce` both call it;
 `rerun_race` races one race of a cell again in this process (the report's figures).
 """
@@ -18,9 +18,9 @@ from agents.runs.limits import MAX_WORKERS, check_range
 from cosim.errors import ConfigError
 
 if TYPE_CHECKING:
-    from agents.evaluation.cell import Cell
     from agents.evaluation.matrix import Matrix
     from agents.evaluation.results import Identity
+    from agents.runs.cell import Cell
     from agents.runs.races import RaceResult
     from cosim.scenario.schema import ScenarioConfig
     from cosim.scene.track import Track
@@ -103,7 +103,7 @@ def evaluate(
 
             run_local(todo, cells, workers, str(folder), on_row)
         bar.close()
-        summary = summarise_cells(matrix, store.rows) | {"provenance": prov}
+        summary: dict[str, Any] = {**summarise_cells(matrix, store.rows), "provenance": prov}
         atomic_write_text(folder / "summary.json", strict_json(summary, indent=1) + "\n")
     finally:
         store.close()

@@ -18,10 +18,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from agents.evaluation.cell import Cell, effective_values
 from agents.evaluation.results import canonical, stable_key
 from agents.policy_formats import SUFFIXES, load_actor
 from agents.policy_io import PolicyFileError, resolve_model
+from agents.runs.cell import Cell, effective_values
 from cosim.catalog import MATRIX_DIRS, resolve_file
 from cosim.errors import ConfigError
 from cosim.scenario.loader import load_scenario

@@ -13,10 +13,10 @@ import os
 from collections.abc import Callable, Sequence
 from typing import Any
 
-from agents.evaluation.cell import Cell
 from agents.evaluation.results import Identity
 from agents.evaluation.runner import MAX_TRIES, TaskQueue, failed_row
 from agents.evaluation.worker import CRASH_ENV
+from agents.runs.cell import Cell
 from cosim.errors import CoopDriveError
 
 

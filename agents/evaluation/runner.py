@@ -17,8 +17,8 @@ from dataclasses import dataclass
 from multiprocessing.connection import Connection, wait
 from typing import Any
 
-from agents.evaluation.cell import Cell
 from agents.evaluation.results import Identity
+from agents.runs.cell import Cell
 from cosim.errors import SimulationError
 
 MAX_TRIES = 2  # a race is tried at most twice (one retry)

@@ -24,7 +24,7 @@ from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
-from agents.evaluation.cell import Cell
+from agents.runs.cell import Cell
 from cosim.scenario.loader import load_scenario
 from cosim.scenario.schema import ScenarioConfig
 

@@ -1,7 +1,7 @@
 """Tables, figures and the report of a batch evaluation (`coopdrive evaluate` output).
 
 `load_results(DIR)` reads ``DIR/matrix.json`` and ``DIR/results.jsonl`` (the contract in
-docs/evaluation.md) into a `ResultSet`: the cells by label (`agents.evaluation.cell.Cell`,
+docs/evaluation.md) into a `ResultSet`: the cells by label (`agents.runs.cell.Cell`,
 with the V2V settings, control step and reward weights in force) and their races, sorted
 by (seed, race), one per identity. `agents.report.tables`, `.figures` and `.build` read it.
 """
@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from agents.evaluation.cell import Cell
+from agents.runs.cell import Cell
 from cosim.errors import CoopDriveError
 
 

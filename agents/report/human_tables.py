@@ -169,6 +169,14 @@ def solo_human_tables(
     return a3, skill_wins_table(rs, label, parts, av_mean)
 
 
+def _paper_counts(table: dict[str, tuple[int, int]], skill: str) -> tuple[int, int]:
+    """The paper's (count, successes) of one skill level, summed over all for "all";
+    (0, 0) for a level the paper does not have."""
+    if skill == "all":
+        return sum(v[0] for v in table.values()), sum(v[1] for v in table.values())
+    return table.get(skill, (0, 0))
+
+
 def skill_wins_table(
     rs: ResultSet, label: str, parts: list[ParticipantResult], av_mean: float | None
 ) -> Table:
@@ -189,13 +197,7 @@ def skill_wins_table(
         fast = sum(
             clean(h) and av_mean is not None and float(h["lap_time_s"]) < av_mean for _, h in laps
         )
-        if s == "all":
-            pn, phw = (
-                sum(v[0] for v in pub.TABLE_2.values()),
-                sum(v[1] for v in pub.TABLE_2.values()),
-            )
-        else:
-            pn, phw = pub.TABLE_2.get(s, (0, 0))
+        pn, phw = _paper_counts(pub.TABLE_2, s)
         paper_h = f"{phw} ({fmt_pct(phw / pn)})" if pn else DASH
         paper_a = f"{pn - phw} ({fmt_pct((pn - phw) / pn)})" if pn else DASH
         rows2.append(
@@ -260,13 +262,7 @@ def mixed_table(rs: ResultSet, label: str = "mixed_traffic", name: str = "table4
             h = human_record(r)
             human_crash += bool(h and int(h["crashes"]))
             av_crash += any(int(x["crashes"]) for x in r.records if x is not h)
-        if s == "all":
-            pn, pk = (
-                sum(v[0] for v in pub.TABLE_4.values()),
-                sum(v[1] for v in pub.TABLE_4.values()),
-            )
-        else:
-            pn, pk = pub.TABLE_4.get(s, (0, 0))
+        pn, pk = _paper_counts(pub.TABLE_4, s)
         rows.append(
             [
                 f"{s}",

@@ -22,11 +22,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from cosim.scenario.schema import LANE_INDEX
 from cosim.scene.track import Track
 
 T, X, Y, YAW, SPEED, STATUS = range(6)  # trajectory columns
 RACING_CODE = 0
-LANES = {"right": 0, "left": 1}
 CAR_LENGTH_M = 3.6  # SkyCar (cosim.vehicle.dynamics.VehicleParams)
 CAR_WIDTH_M = 1.6
 
@@ -139,7 +139,7 @@ def lane_keeping_error(
     no sample is left.
     """
     traj = _check_traj(traj, "traj")
-    k = LANES.get(lane, -1) if isinstance(lane, str) else int(lane)
+    k = LANE_INDEX.get(lane, -1) if isinstance(lane, str) else int(lane)
     if not 0 <= k < track.n_lanes:
         raise ValueError(f"lane must be 'right', 'left' or 0..{track.n_lanes - 1}, got {lane!r}")
     rows = traj[traj[:, STATUS] == RACING_CODE]

@@ -159,7 +159,7 @@ def run_race(
                 seed=seed,
                 vehicle=vc.name,
                 kind=vc.kind,
-                lane=vc.lane,
+                lane=("right", "left")[int(snap.lane[v])],
                 driver=vc.driver,
                 finished=bool(finished[v]),
                 lap_time_s=round(float(finish[v]) * snap.dt_s, 3) if finished[v] else None,

@@ -34,7 +34,8 @@ def log_evaluation(model: Any, result: dict[str, Any]) -> None:
     (from the first PPO update on: before learn() the model has no logger)."""
     if getattr(model, "_logger", None) is None:
         return
-    for key in ("crash_free", "crashed_laps", "finished", "accidents", "mean_lap_time_s"):
+    keys = ("crash_free", "crashed_laps", "finished", "accidents", "mean_lap_time_s")
+    for key in (*keys, "own_lane_share"):
         value = result.get(key)
         if isinstance(value, int | float):
             model.logger.record(f"eval/{key}", float(value))

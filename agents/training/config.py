@@ -111,12 +111,37 @@ class StageConfig:
     partners: dict = spec(
         doc="vehicle -> earlier stage whose model drives it (frozen)", default_factory=dict
     )
+    ppo: dict = spec(
+        doc="[ppo] settings for this stage only (e.g. { critic_warmup_updates = 5 }), over "
+        "the curriculum's [ppo]; not the network's shape (hidden, activation, log_std_init)",
+        default_factory=dict,
+    )
+    silent_inputs: tuple[Literal["lane_flag", "partner"], ...] = spec(
+        (),
+        doc="observation blocks whose first-layer weights (actor and critic) start at 0 in "
+        "this stage: inputs earlier stages never saw (always 0 there) keep their random "
+        "initial weights, which turn the first messages into noise",
+        max_len=2,
+    )
+    start_from: str | None = spec(
+        None,
+        doc="the earlier stage whose weights this stage starts from (default: the previous "
+        "one), e.g. blue's stage 4 from blue's stage 1 rather than red's stage 3",
+        pattern=r"[a-z][a-z0-9_]{0,31}",
+    )
     ppo_steps: int = spec(1_000_000, doc="PPO step budget (trainee steps)", ge=0)
     min_ppo_steps: int = spec(100_000, doc="PPO steps before promotion may stop the stage", ge=0)
     eval_every_steps: int = spec(100_000, doc="PPO steps between evaluations", ge=1)
     eval_laps: int = spec(20, doc="races per evaluation", ge=1)
     promote_crash_free: float = spec(
         0.95, doc="promotion: share of evaluation laps the trainee ends crash-free", ge=0, le=1
+    )
+    min_own_lane_share: float = spec(
+        0.0,
+        doc="selection and promotion count only evaluations whose trainee drove at least this "
+        "share of its racing steps in its assigned lane (0 = any)",
+        ge=0,
+        le=1,
     )
 
     @property
@@ -146,6 +171,10 @@ class CurriculumConfig:
     def uses_imitation(self) -> bool:
         """Whether stages start with the DAgger warm-up (never in pure-PPO mode)."""
         return self.mode != "pure_ppo" and self.imitation.enabled
+
+    def ppo_for(self, stage: StageConfig) -> PPOConfig:
+        """The PPO settings of `stage`: [ppo] with the stage's own `ppo` table over it."""
+        return replace(self.ppo, **stage.ppo) if stage.ppo else self.ppo
 
     def stage(self, name: str) -> StageConfig:
         """The stage called `name`."""
@@ -177,6 +206,24 @@ def _check_trainees(cfg: CurriculumConfig, s: StageConfig, where: str, shown: st
         )
 
 
+NETWORK_SHAPE = ("hidden", "activation", "log_std_init")  # fixed for the whole curriculum
+
+
+def _check_stage_ppo(data: dict, s: StageConfig, ctx: Context, where: str, shown: str) -> None:
+    """A stage's `ppo` table: known [ppo] fields in range, none of the network's shape."""
+    if not s.ppo:
+        return
+    shape = sorted(set(s.ppo) & set(NETWORK_SHAPE))
+    if shape:
+        raise ConfigError(shown, f"{where}.{shape[0]}", "the network's shape is the curriculum's")
+    base = data.get("ppo", {})
+    ppo = build(PPOConfig, {**base, **s.ppo}, ctx, where)  # unknown keys and ranges, one line
+    if data.get("mode") == "pure_ppo" and ppo.anchor_coef != 0:
+        raise ConfigError(shown, f"{where}.anchor_coef", "must be 0 with mode = 'pure_ppo'")
+    if ppo.batch_size > ppo.n_steps * int(data.get("n_worlds", 16)):
+        raise ConfigError(shown, f"{where}.batch_size", "larger than the buffer (n_steps * worlds)")
+
+
 def load_curriculum(path: str | Path) -> CurriculumConfig:
     """Read and validate a curriculum file (a path or a bundled name, e.g. ``curriculum``);
     ConfigError on any problem."""
@@ -206,6 +253,14 @@ def load_curriculum(path: str | Path) -> CurriculumConfig:
                     f"{source!r} is not an earlier stage "
                     f"(earlier: {', '.join(names[:i]) or 'none'})",
                 )
+        if s.start_from is not None and s.start_from not in names[:i]:
+            raise ConfigError(
+                shown,
+                f"[stages[{i}]].start_from",
+                f"{s.start_from!r} is not an earlier stage "
+                f"(earlier: {', '.join(names[:i]) or 'none'})",
+            )
+        _check_stage_ppo(data, s, ctx, f"[stages[{i}]].ppo", shown)
         _check_trainees(cfg, s, f"[stages[{i}]]", shown)
         if s.min_ppo_steps > s.ppo_steps:
             raise ConfigError(shown, f"[stages[{i}]].min_ppo_steps", "exceeds ppo_steps")

@@ -34,11 +34,14 @@ from agents.training.model import (
     ScaledReward,
     WarmupPPO,
     import_weights,
+    input_rows,
     make_model,
+    silence_inputs,
 )
 from agents.training.stage_eval import EVAL_SEED_OFFSET, StageEvaluation
 from agents.training.vec_env import BatchedVecEnv
 from cosim.scenario.loader import load_scenario
+from cosim.world.checks import observation_layout
 
 REPO_ROOT = Path(__file__).resolve().parents[2]  # the checkout (manifests name paths from it)
 
@@ -114,6 +117,9 @@ class CurriculumRunner:
             for i, stage in enumerate(self.cfg.stages, start=1):
                 if i < self.first_stage:
                     continue
+                if stage.start_from is not None:  # not the previous stage's weights
+                    source = self.cfg.stage(stage.start_from)
+                    weights = load_policy(self.stage_dir(source) / "policy.npz")
                 done = self.stage_dir(stage) / "manifest.json"
                 if self.resume and done.exists() and json.loads(done.read_text()).get("complete"):
                     self.log(f"{stage.name}: already complete, skipped")
@@ -124,6 +130,13 @@ class CurriculumRunner:
                     return False
                 weights = outcome.weights
         return True
+
+    def _start_stage(self, stage: StageConfig) -> str | None:
+        """The stage whose weights `stage` starts from (None: the first, from nothing)."""
+        if stage.start_from is not None:
+            return stage.start_from
+        i = [s.name for s in self.cfg.stages].index(stage.name)
+        return self.cfg.stages[i - 1].name if i > 0 else None
 
     # -- one stage -----------------------------------------------------------------------
     def _partner_policies(self, stage: StageConfig) -> dict[str, Path]:
@@ -148,12 +161,13 @@ class CurriculumRunner:
         train_cfg = with_policies(load_scenario(stage.scenario), partners)
         env = BatchedVecEnv(train_cfg, self.cfg.n_worlds, stage.learners, seed=seed)
         state = self._load_state(sdir)
+        ppo = self.cfg.ppo_for(stage)
         outcome = StageOutcome(None, True)
         try:
             model = self._warm_start(stage, env, sdir, seed, init, state)
             if model is not None:
-                model.anchor_coef = self.cfg.ppo.anchor_coef
-                model.update_threads = self.cfg.ppo.update_threads
+                model.anchor_coef = ppo.anchor_coef
+                model.update_threads = ppo.update_threads
                 imitation_zip = sdir / "imitation.zip"
                 if imitation_zip.exists() and model.num_timesteps > 0:  # resumed mid-PPO
                     model.set_anchor(WarmupPPO.load(imitation_zip, device="cpu"))
@@ -165,8 +179,8 @@ class CurriculumRunner:
                         stage.scenario, partners, self.cfg.n_worlds, stage.learners, seed
                     )
                     model.set_env(env)
-                if self.cfg.ppo.reward_scale != 1.0:  # PPO only: imitation has no reward
-                    env = ScaledReward(env, self.cfg.ppo.reward_scale)
+                if ppo.reward_scale != 1.0:  # PPO only: imitation has no reward
+                    env = ScaledReward(env, ppo.reward_scale)
                     model.set_env(env)
                 outcome = self._ppo(stage, model, sdir, partners, evaluator, state)
         finally:
@@ -196,12 +210,13 @@ class CurriculumRunner:
         for path, what in ((ckpt, "resumed at {} PPO steps"), (imitation_zip, "imitation done")):
             if self.resume and path.exists():
                 model = WarmupPPO.load(path, env=env, device="cpu")
-                model.critic_warmup_updates = self.cfg.ppo.critic_warmup_updates
+                model.critic_warmup_updates = self.cfg.ppo_for(stage).critic_warmup_updates
                 self.log(f"{stage.name}: {what.format(model.num_timesteps)}, loaded {path.name}")
                 return model
-        model = make_model(env, self.cfg.ppo, seed, self.out / "tensorboard")
+        model = make_model(env, self.cfg.ppo_for(stage), seed, self.out / "tensorboard")
         if init is not None:
-            import_weights(model, init)
+            layout = observation_layout(load_scenario(stage.scenario))
+            import_weights(model, silence_inputs(init, input_rows(layout, stage.silent_inputs)))
         if self.cfg.uses_imitation:
             if not self.resume:  # a fresh stage: forget any earlier imitation in this folder
                 for f in (dagger_file, sdir / IMITATION_CSV, sdir / IMITATION_EPISODES_CSV):
@@ -317,6 +332,7 @@ class CurriculumRunner:
         model: Any,
     ) -> None:
         imitation = state.get("imitation", {})
+        ppo = self.cfg.ppo_for(stage)
         manifest = {
             "complete": True,
             "name": stage.name,
@@ -326,6 +342,8 @@ class CurriculumRunner:
             "trainee": stage.trainee,
             "trainees": list(stage.learners),  # every one's samples trained the policy
             "partners": {k: relative_path(v, sdir) for k, v in partners.items()},
+            "start_from": self._start_stage(stage),  # whose weights the stage began with
+            "selection_min_own_lane_share": stage.min_own_lane_share,
             "seed": self.cfg.seed,
             "steps": {
                 "imitation": int(imitation.get("env_steps", 0)),
@@ -348,7 +366,7 @@ class CurriculumRunner:
             # the same evaluation before any PPO update: imitation only (pure PPO: the start)
             "start_evaluation": state.get("start_evaluation"),
             "imitation": imitation,
-            "ppo": {k: getattr(self.cfg.ppo, k) for k in self.cfg.ppo.__dataclass_fields__},
+            "ppo": {k: getattr(ppo, k) for k in ppo.__dataclass_fields__},  # this stage's
         }
         tmp = sdir / ".manifest.json.tmp"
         tmp.write_text(json.dumps(manifest, indent=2, default=str) + "\n")

@@ -20,6 +20,7 @@ from types import MappingProxyType
 from typing import Any
 
 from cosim.scenario.schema import ScenarioConfig
+from cosim.world.status import RACING
 
 
 def with_policies(cfg: ScenarioConfig, policies: dict[str, Path]) -> ScenarioConfig:
@@ -96,7 +97,8 @@ def evaluate_policies(
     from cosim.scenario.loader import load_scenario
 
     cfg = with_policies(load_scenario(scenario), {k: Path(v) for k, v in policies.items()})
-    results = run_races(cfg, laps, seed, record=False)
+    lanes = OwnLaneCounter([v.name for v in cfg.vehicles].index(trainee))
+    results = run_races(cfg, laps, seed, record=False, on_step=lanes)
     mine = [rec for r in results for rec in r.records if rec.vehicle == trainee]
     clean = sum(rec.finished and rec.crashes == 0 for rec in mine)
     times = [rec.lap_time_s for rec in mine if rec.lap_time_s is not None]
@@ -107,7 +109,28 @@ def evaluate_policies(
         "finished": len(times),
         "accidents": sum(r.accident for r in results),
         "mean_lap_time_s": sum(times) / len(times) if times else None,
+        "own_lane_share": lanes.share(),
     }
+
+
+class OwnLaneCounter:
+    """`on_step` hook: the share of steps the trainee (racing, world 0) drives in its
+    assigned lane. Crash-free alone hides a policy that races the other lane."""
+
+    def __init__(self, vehicle: int):
+        self.vehicle, self.own, self.racing = vehicle, 0, 0
+
+    def __call__(self, world: Any) -> None:
+        v, snap = self.vehicle, world.snapshot()
+        if snap.status[v] != RACING:
+            return
+        lane = int(snap.track.lane_of(snap.s_m[v : v + 1], snap.d_m[v : v + 1])[0])
+        self.own += lane == int(snap.lane[v])
+        self.racing += 1
+
+    def share(self) -> float | None:
+        """Own-lane steps / racing steps (None before any racing step)."""
+        return round(self.own / self.racing, 4) if self.racing else None
 
 
 def _worker(conn: Connection) -> None:

@@ -26,12 +26,12 @@ class ExpertPanel:
     def actions(self) -> np.ndarray:
         """The experts' (steer, throttle) for every world's trainee now, (B, 2)."""
         w = self.world
-        for b in np.flatnonzero(w.episode != self._episode):
+        for b in np.flatnonzero(w.episodes.number != self._episode):
             g = b * w.V + self.slot
             self.experts[b].reset(
                 DriverContext(
                     vehicle_name=w.names[self.slot],
-                    lane=int(w.lane[g]),
+                    lane=int(w.vehicles.lane[g]),
                     kind="av",
                     track=w.track,
                     params=w.params,
@@ -41,6 +41,6 @@ class ExpertPanel:
                     world=int(b),
                 )
             )
-            self._episode[b] = w.episode[b]
+            self._episode[b] = w.episodes.number[b]
         views = build_views(w.snapshot(), [b * w.V + self.slot for b in range(w.B)])
         return np.array([e.act(v) for e, v in zip(self.experts, views, strict=True)])

@@ -12,6 +12,8 @@ move between stages and to disk as `agents.policy_io.PolicyWeights`.
 from __future__ import annotations
 
 import copy
+from collections.abc import Sequence
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -22,6 +24,7 @@ from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 from agents.policy_io import PolicyWeights
 from agents.training.config import PPOConfig
 from agents.training.rollout import MaskedRolloutBuffer, collect_rollouts, supports_fast_collection
+from cosim.observation import ObservationLayout
 
 ACTIVATION_FNS = {"silu": torch.nn.SiLU, "tanh": torch.nn.Tanh, "relu": torch.nn.ReLU}
 
@@ -216,3 +219,32 @@ def import_weights(model: PPO, weights: PolicyWeights) -> None:
                 m.weight.copy_(torch.as_tensor(w.T))
                 m.bias.copy_(torch.as_tensor(b))
         pol.log_std.copy_(torch.as_tensor(weights.log_std))
+
+
+def silence_inputs(weights: PolicyWeights, rows: Sequence[int]) -> PolicyWeights:
+    """`weights` with the first-layer weights of observation entries `rows` set to 0 in the
+    actor and the critic: those inputs then change nothing until PPO learns to use them."""
+    if not rows:
+        return weights
+    idx = np.asarray(rows, dtype=np.int64)
+
+    def silenced(layers: tuple) -> tuple:
+        if not layers:
+            return layers
+        (w, b), rest = layers[0], layers[1:]
+        w = np.array(w, copy=True)
+        w[idx] = 0.0
+        return ((w, b), *rest)
+
+    return replace(weights, pi=silenced(weights.pi), vf=silenced(weights.vf))
+
+
+def input_rows(layout: ObservationLayout, blocks: Sequence[str]) -> list[int]:
+    """Observation entries of the named blocks: 'lane_flag', 'partner' (every slot)."""
+    rows: list[int] = []
+    if "lane_flag" in blocks:
+        rows.append(layout.own_dim)
+    if "partner" in blocks:
+        rows += list(range(layout.slot_start(0), layout.dim))
+    return rows
+

@@ -25,6 +25,7 @@ from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices
 
 from agents.evaluation.ray_backend import import_ray
 from cosim.envs.batched import trainee_names
+from cosim.envs.course_groups import split_worlds
 from cosim.errors import CoopDriveError
 
 CLOSE_TIMEOUT_S = 10.0  # an actor that does not close SUMO within this is killed anyway
@@ -34,13 +35,6 @@ class RayWorkerError(CoopDriveError):
     """A Ray actor of the env failed or died (exit 1: a failure, not bad input)."""
 
     exit_status = 1
-
-
-def split_worlds(n_worlds: int, workers: int) -> list[int]:
-    """Worlds per worker, as even as possible, the larger shares first."""
-    if workers < 1 or n_worlds < workers:
-        raise ValueError(f"need 1 <= workers <= n_worlds, got {workers} workers, {n_worlds} worlds")
-    return [n_worlds // workers + (i < n_worlds % workers) for i in range(workers)]
 
 
 def worker_seed(seed: int, index: int) -> int:
@@ -111,7 +105,7 @@ class RayVecEnv(VecEnv):
         address: str | None = None,
     ):
         self.ray = ray = import_ray()
-        self.sizes = split_worlds(n_worlds, workers)
+        self.sizes = split_worlds(n_worlds, workers, "workers")
         address = address or os.environ.get("RAY_ADDRESS") or None
         self._own = not ray.is_initialized()
         if self._own:

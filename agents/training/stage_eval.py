@@ -31,11 +31,21 @@ EVAL_COLUMNS = [
     "finished",
     "accidents",
     "mean_lap_time_s",
+    "own_lane_share",  # share of the trainee's racing steps in its assigned lane
 ]
 
 
-def is_better(res: dict[str, Any], best: dict[str, Any] | None) -> bool:
-    """More crash-free races wins; at a tie, the shorter mean lap (none counts as 1e9 s)."""
+def in_lane(res: dict[str, Any], min_share: float) -> bool:
+    """The evaluation's trainee kept to its lane enough (`min_own_lane_share`; an
+    evaluation without the share counts as 0)."""
+    return min_share <= 0 or (res.get("own_lane_share") or 0.0) >= min_share
+
+
+def is_better(res: dict[str, Any], best: dict[str, Any] | None, min_share: float = 0.0) -> bool:
+    """An evaluation in lane beats one out of lane; then more crash-free races wins; at a
+    tie, the shorter mean lap (none counts as 1e9 s)."""
+    if best is not None and in_lane(res, min_share) != in_lane(best, min_share):
+        return in_lane(res, min_share)
     return (
         best is None
         or res["crash_free"] > best["crash_free"]
@@ -49,11 +59,15 @@ def is_better(res: dict[str, Any], best: dict[str, Any] | None) -> bool:
 def append_eval_row(evals_csv: Path, stage: str, steps: int, res: dict[str, Any]) -> None:
     """One row of ``evals.csv`` (the header first when the file is new)."""
     new = not evals_csv.exists()
+    columns = EVAL_COLUMNS
+    if not new:  # a resumed run keeps its file's columns (older files lack the last)
+        with evals_csv.open(newline="") as fh:
+            columns = next(csv.reader(fh), EVAL_COLUMNS)
     with evals_csv.open("a", newline="") as fh:
         w = csv.writer(fh)
         if new:
-            w.writerow(EVAL_COLUMNS)
-        w.writerow([stage, steps, *(res[c] for c in EVAL_COLUMNS[2:])])
+            w.writerow(columns)
+        w.writerow([stage, steps, *(res.get(c) for c in columns[2:])])
 
 
 @dataclass
@@ -95,12 +109,26 @@ class StageEvaluation:
         if steps == 0:  # before any PPO update: the imitation result (or the start)
             state["start_evaluation"] = {**res, "timesteps": 0}
         log_evaluation(self.model, res)
-        if is_better(res, state.get("best")):
+        if is_better(res, state.get("best"), stage.min_own_lane_share):
             shutil.copyfile(cand, sdir / "best.npz")
             state["best"] = {**res, "timesteps": steps}
             self.save_state(sdir, state)
-        self.log(
-            f"  eval at {steps} steps: {100 * res['crash_free']:.0f} % crash-free of "
-            f"{res['laps']} laps, mean lap {res['mean_lap_time_s']}"
+        self.log(f"  eval at {steps} steps: {eval_summary(res)}")
+        return (
+            steps >= stage.min_ppo_steps
+            and res["crash_free"] >= stage.promote_crash_free
+            and in_lane(res, stage.min_own_lane_share)
         )
-        return steps >= stage.min_ppo_steps and res["crash_free"] >= stage.promote_crash_free
+
+
+def eval_summary(res: dict[str, Any]) -> str:
+    """One line of an evaluation for the training log: crash-free share, laps, mean lap
+    time and own-lane share, rounded (none where no lap finished or none was counted)."""
+    lap = res.get("mean_lap_time_s")
+    lane = res.get("own_lane_share")
+    lap_txt = "none" if lap is None else f"{float(lap):.1f} s"
+    lane_txt = "none" if lane is None else f"{float(lane):.2f}"
+    return (
+        f"{100 * res['crash_free']:.0f} % crash-free of {res['laps']} laps, "
+        f"mean lap {lap_txt}, own lane {lane_txt}"
+    )

@@ -13,6 +13,8 @@ from cosim.scenario.loader import load_scenario
 from cosim.scenario.schema import ScenarioConfig
 
 if TYPE_CHECKING:
+    from cosim.renderers import EnvRenderer
+    from cosim.world.batch import WorldBatch
     from cosim.world.snapshot import WorldSnapshot
 
 
@@ -49,6 +51,37 @@ def action_array(action: object, shape: tuple[int, ...], what: str) -> np.ndarra
             f"{what}: expected an array of shape {shape} (steer, throttle), got shape {arr.shape}"
         )
     return arr
+
+
+class EnvFrames:
+    """The top-down frames of an env's world 0: the renderer is opened on the first frame
+    and closed with the env (both envs' ``render`` and ``close``)."""
+
+    def __init__(self, size: tuple[int, int]):
+        self.size = (int(size[0]), int(size[1]))
+        self._renderer: EnvRenderer | None = None
+
+    def draw(
+        self, mode: str | None, world: WorldBatch, follow: int, fps: float
+    ) -> np.ndarray | None:
+        """An (H, W, 3) uint8 frame following slot `follow` for ``rgb_array``; ``human``
+        draws it into a window at `fps`; no render mode: nothing."""
+        if mode is None:
+            return None
+        if self._renderer is None:
+            from cosim.renderers import make_renderer
+
+            self._renderer = make_renderer(self.size)
+        if mode == "rgb_array":
+            return self._renderer.rgb(world, 0, follow)
+        self._renderer.show(world, 0, follow, fps)
+        return None
+
+    def close(self) -> None:
+        """Close the window, if any; safe to call twice."""
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
 
 
 def vehicle_info(world: WorldSnapshot, w: int, v: int, result=None) -> dict:

@@ -47,10 +47,11 @@ class GroupWorkerError(CoopDriveError):
     exit_status = 1
 
 
-def split_worlds(n_worlds: int, groups: int) -> list[int]:
-    """Worlds per group, as even as possible, the larger shares first."""
+def split_worlds(n_worlds: int, groups: int, what: str = "groups") -> list[int]:
+    """Worlds per group (or per Ray worker: `what` names them in the error), as even as
+    possible, the larger shares first."""
     if groups < 1 or n_worlds < groups:
-        raise ValueError(f"need 1 <= groups <= n_worlds, got {groups} groups, {n_worlds} worlds")
+        raise ValueError(f"need 1 <= {what} <= n_worlds, got {groups} {what}, {n_worlds} worlds")
     return [n_worlds // groups + (i < n_worlds % groups) for i in range(groups)]
 
 

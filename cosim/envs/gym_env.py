@@ -28,6 +28,7 @@ from gymnasium.envs.registration import EnvSpec
 
 from cosim.drivers import AGENT
 from cosim.envs.common import (
+    EnvFrames,
     action_array,
     action_space,
     as_config,
@@ -96,8 +97,7 @@ class CoopDriveEnv(gym.Env):
         self.action_space = action_space()
         self._over = True
         self._taken_over = False
-        self._render_size = (int(render_size[0]), int(render_size[1]))
-        self._renderer = None
+        self._frames = EnvFrames(render_size)
         self.metadata = dict(self.metadata, render_fps=round(1.0 / cfg.physics.control_dt_s))
         if not isinstance(scenario, ScenarioConfig):  # gym.make replaces it with its own
             self.spec = EnvSpec(
@@ -152,20 +152,10 @@ class CoopDriveEnv(gym.Env):
     def render(self):
         """The top-down frame following the trainee: an (H, W, 3) uint8 array for
         ``rgb_array``; ``human`` draws it into a window at the control rate."""
-        if self.render_mode is None:
-            return None
-        if self._renderer is None:
-            from cosim.renderers import make_renderer
-
-            self._renderer = make_renderer(self._render_size)
-        if self.render_mode == "rgb_array":
-            return self._renderer.rgb(self.world, 0, self.slot)
-        self._renderer.show(self.world, 0, self.slot, self.metadata["render_fps"])
-        return None
+        fps = self.metadata["render_fps"]
+        return self._frames.draw(self.render_mode, self.world, self.slot, fps)
 
     def close(self) -> None:
         """Close SUMO and any window; safe to call twice."""
-        if self._renderer is not None:
-            self._renderer.close()
-            self._renderer = None
+        self._frames.close()
         self.world.close()

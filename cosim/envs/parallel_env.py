@@ -15,6 +15,7 @@ import numpy as np
 from pettingzoo import ParallelEnv
 
 from cosim.envs.common import (
+    EnvFrames,
     action_array,
     action_space,
     as_config,
@@ -47,8 +48,7 @@ class CoopDriveParallelEnv(ParallelEnv):
                 f"render_mode {render_mode!r} is not supported; use one of "
                 f"{self.metadata['render_modes']} or None"
             )
-        self._render_size = (int(render_size[0]), int(render_size[1]))
-        self._renderer = None
+        self._frames = EnvFrames(render_size)
         self.cfg = cfg
         self.render_mode = render_mode
         self.possible_agents = [v.name for v in cfg.vehicles if v.kind == "av"]
@@ -122,22 +122,11 @@ class CoopDriveParallelEnv(ParallelEnv):
     def render(self):
         """The top-down frame following the first agent (the replay's drawing): an
         (H, W, 3) uint8 array for ``rgb_array``; ``human`` draws it into a window."""
-        if self.render_mode is None:
-            return None
-        if self._renderer is None:
-            from cosim.renderers import make_renderer
-
-            self._renderer = make_renderer(self._render_size)
         follow = self._slot[self.possible_agents[0]]
-        if self.render_mode == "rgb_array":
-            return self._renderer.rgb(self.world, 0, follow)
         fps = round(1.0 / self.cfg.physics.control_dt_s)
-        self._renderer.show(self.world, 0, follow, fps)
-        return None
+        return self._frames.draw(self.render_mode, self.world, follow, fps)
 
     def close(self) -> None:
         """Close SUMO and any window; safe to call twice."""
-        if self._renderer is not None:
-            self._renderer.close()
-            self._renderer = None
+        self._frames.close()
         self.world.close()

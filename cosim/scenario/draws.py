@@ -1,7 +1,8 @@
 """The [draws] table: a training distribution drawn per world and episode (issue 12).
 
 What each world draws at every episode start from the world batch's seeded RNG: how many
-vehicles race, the partners' drivers from a population, the V2V impairments.
+vehicles race, the partners' drivers from a population, the V2V impairments, whether the
+vehicles swap lanes.
 """
 
 from __future__ import annotations
@@ -54,6 +55,13 @@ class DrawsConfig:
     )
     v2v_range_m: tuple[float, float] | None = spec(
         None, doc="the V2V radio range of a world's links, U(low, high)", unit="m", gt=0, le=1e5
+    )
+    lane_swap_prob: float | None = spec(
+        None,
+        doc="the chance that a world's episode swaps every vehicle's assigned lane (right <-> "
+        "left): its start lane, lane flag and paying gates follow (a policy for both lanes)",
+        ge=0,
+        le=1,
     )
 
     def __post_init__(self) -> None:

@@ -2,10 +2,14 @@
 
 Every check raises `cosim.errors.ConfigError` naming the file, so a device, a pipe, a
 folder or a huge file given as a scenario is one line, never a hang or a MemoryError.
+`toml_value` writes values back as TOML (the matrices `reproduce` writes, the tests'
+generated scenarios).
 """
 
 from __future__ import annotations
 
+import json
+import re
 from pathlib import Path
 from typing import Any
 
@@ -76,3 +80,24 @@ def read_toml(path: Path, shown: str, what: str = "scenario file") -> dict[str, 
     if _depth(data) > MAX_NESTING:
         raise ConfigError(shown, "", f"nested more than {MAX_NESTING} levels deep")
     return data
+
+
+def toml_value(v: Any) -> str:
+    """`v` as TOML text: booleans, integers, floats (inf, nan), strings, arrays and inline
+    tables nested to any depth; TypeError for anything else."""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        text = repr(v)  # inf, -inf and nan are TOML's own words
+        return text if any(c in text for c in ".ein") else text + ".0"
+    if isinstance(v, str):
+        return json.dumps(v)  # a TOML basic string (surrogates make it invalid: refused)
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(toml_value(x) for x in v) + "]"
+    if isinstance(v, dict):
+        keys = [k if re.fullmatch(r"[A-Za-z0-9_\-]+", k) else json.dumps(k) for k in v]
+        pairs = (f"{k} = {toml_value(x)}" for k, x in zip(keys, v.values(), strict=True))
+        return "{ " + ", ".join(pairs) + " }"
+    raise TypeError(f"cannot write {type(v).__name__} to TOML")

@@ -176,6 +176,7 @@ class V2VConfig:
     )
 
 
+LANE_INDEX = {"right": 0, "left": 1}  # the one lane map: lane index = lane flag
 WEIGHT_LIMIT = 1e4  # |reward weight|: far above the paper's (100), finite over any run
 
 

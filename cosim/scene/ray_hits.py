@@ -83,6 +83,29 @@ def _rect_circles(rect_corners: np.ndarray) -> tuple[np.ndarray, int]:
     return circles, bad
 
 
+@numba.njit(cache=True, inline="always")
+def _slab(o: float, d: float, g0: float, g1: float, t_lo: float, t_hi: float):
+    """One axis of the ray's entry into the grid: (inside, t_lo, t_hi) with [t_lo, t_hi]
+    narrowed to where o + t d lies in [g0, g1]; inside is False for a ray parallel to
+    the axis that runs outside (it never enters)."""
+    if d != 0.0:
+        ta = (g0 - o) / d
+        tb = (g1 - o) / d
+        return True, max(t_lo, min(ta, tb)), min(t_hi, max(ta, tb))
+    return not (o < g0 or o > g1), t_lo, t_hi
+
+
+@numba.njit(cache=True, inline="always")
+def _axis_step(o: float, d: float, g0: float, i: int, cell: float):
+    """One axis of the grid walk from cell i: (step, t of the next cell border, t per
+    cell); a ray parallel to the axis never crosses one (0, inf, inf)."""
+    if d > 0.0:
+        return 1, (g0 + (i + 1) * cell - o) / d, cell / d
+    if d < 0.0:
+        return -1, (g0 + i * cell - o) / d, -cell / d
+    return 0, _INF, _INF
+
+
 @numba.njit(cache=True)
 def _static_first_hit(
     ox: float,
@@ -107,38 +130,16 @@ def _static_first_hit(
     ny = int(params[4])
     gx1 = gx0 + nx * cell
     gy1 = gy0 + ny * cell
-    t_lo = 0.0
-    t_hi = t_max
-    if dx != 0.0:
-        ta = (gx0 - ox) / dx
-        tb = (gx1 - ox) / dx
-        t_lo = max(t_lo, min(ta, tb))
-        t_hi = min(t_hi, max(ta, tb))
-    elif ox < gx0 or ox > gx1:
+    inside, t_lo, t_hi = _slab(ox, dx, gx0, gx1, 0.0, t_max)
+    if not inside:
         return _INF
-    if dy != 0.0:
-        ta = (gy0 - oy) / dy
-        tb = (gy1 - oy) / dy
-        t_lo = max(t_lo, min(ta, tb))
-        t_hi = min(t_hi, max(ta, tb))
-    elif oy < gy0 or oy > gy1:
-        return _INF
-    if t_lo > t_hi:
+    inside, t_lo, t_hi = _slab(oy, dy, gy0, gy1, t_lo, t_hi)
+    if not inside or t_lo > t_hi:
         return _INF
     ix = min(max(int(np.floor((ox + dx * t_lo - gx0) / cell)), 0), nx - 1)
     iy = min(max(int(np.floor((oy + dy * t_lo - gy0) / cell)), 0), ny - 1)
-    if dx > 0.0:
-        step_x, t_next_x, t_dx = 1, (gx0 + (ix + 1) * cell - ox) / dx, cell / dx
-    elif dx < 0.0:
-        step_x, t_next_x, t_dx = -1, (gx0 + ix * cell - ox) / dx, -cell / dx
-    else:
-        step_x, t_next_x, t_dx = 0, _INF, _INF
-    if dy > 0.0:
-        step_y, t_next_y, t_dy = 1, (gy0 + (iy + 1) * cell - oy) / dy, cell / dy
-    elif dy < 0.0:
-        step_y, t_next_y, t_dy = -1, (gy0 + iy * cell - oy) / dy, -cell / dy
-    else:
-        step_y, t_next_y, t_dy = 0, _INF, _INF
+    step_x, t_next_x, t_dx = _axis_step(ox, dx, gx0, ix, cell)
+    step_y, t_next_y, t_dy = _axis_step(oy, dy, gy0, iy, cell)
     best = _INF
     while True:
         c = iy * nx + ix

@@ -17,10 +17,10 @@ import numpy as np
 from cosim.rewards import CRASH_BORDER, CRASH_NONE, CRASH_OBSTACLE, CRASH_VEHICLE
 from cosim.scene.collisions import check_collisions, collide_into
 from cosim.scene.grid import SegmentGrid
+from cosim.scene.others import SumoCars
 from cosim.scene.rays import cast_rays_into
 from cosim.scene.rectangles import fill_rectangle_corners, rectangle_corners
 from cosim.scene.track import Track
-from cosim.sumo.sync import SumoCars
 from cosim.vehicle import dynamics
 
 KIND_CONTROLLED, KIND_OBSTACLE, KIND_SUMO = 0, 1, 2

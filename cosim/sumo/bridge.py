@@ -24,7 +24,6 @@ from cosim.errors import SimulationError
 from cosim.sumo.types import (
     CF_TEMPLATE_PREFIX,
     VTYPE_PARAM_SETTERS,
-    ControlledRecord,
     SumoVehicles,
     VehicleTypeSpec,
     captured_fd2,
@@ -75,7 +74,7 @@ def _live_bridge() -> SumoBridge | None:
     return _live()
 
 
-class SumoBridge(VehicleCommands):
+class SumoBridge:
     """One SUMO simulation (libsumo, or traci + sumo-gui when `gui`), one per process.
 
     Controlled vehicles are moved by us every step (moveToXY, keepRoute=2): the move
@@ -112,20 +111,13 @@ class SumoBridge(VehicleCommands):
         self._tmpdir: str | None = None
         self._finalizer: weakref.finalize | None = None
         self._step_count = 0
-        self.readded_count = 0  # controlled vehicles re-added after SUMO dropped them
         self._vtypes: dict[str, VehicleTypeSpec] = {}
         self._routes: dict[str, tuple[str, ...]] = {}
-        self._clear_vehicles()
+        self.vehicles = VehicleCommands(self)  # the vehicles we put into SUMO, and commands
 
     # ------------------------------------------------------------------ lifecycle
     def _clear_vehicles(self) -> None:
-        self._controlled: dict[str, ControlledRecord] = {}
-        self._obstacles: dict[str, tuple[float, float, float]] = {}
-        self._veh_type: dict[str, str] = {}  # vehicle id -> type id (cache)
-        self._type_dims: dict[str, tuple[float, float]] = {
-            t: (s.length_m, s.width_m) for t, s in self._vtypes.items()
-        }
-        self.readded_count = 0
+        self.vehicles.clear({t: (s.length_m, s.width_m) for t, s in self._vtypes.items()})
 
     def _build_args(self, seed: int) -> list[str]:
         assert self._tmpdir is not None  # internal invariant, set by start()
@@ -291,14 +283,9 @@ class SumoBridge(VehicleCommands):
         return self._step_count * self.step_length_s
 
     @property
-    def controlled_ids(self) -> tuple[str, ...]:
-        """Ids of the vehicles we move with move_controlled, in the order added."""
-        return tuple(self._controlled)
-
-    @property
-    def obstacle_ids(self) -> frozenset[str]:
-        """Ids of the obstacles (stopped SUMO vehicles; read_vehicles includes them)."""
-        return frozenset(self._obstacles)
+    def vehicle_types(self) -> frozenset[str]:
+        """Ids of the vehicle types defined through this bridge."""
+        return frozenset(self._vtypes)
 
     # ------------------------------------------------------------------ definitions
     def _restore_definitions(self) -> None:
@@ -364,7 +351,7 @@ class SumoBridge(VehicleCommands):
             )
         self._apply_vtype(spec, create=old is None)
         self._vtypes[type_id] = spec
-        self._type_dims[type_id] = (spec.length_m, spec.width_m)
+        self.vehicles.set_type_dims(type_id, spec.length_m, spec.width_m)
 
     def add_route(self, route_id: str, edges: Sequence[str]) -> None:
         """Define a route (edge ids in driving order); re-adding the same route is a no-op."""
@@ -391,6 +378,4 @@ class SumoBridge(VehicleCommands):
         except self._errors as exc:
             raise SimulationError(f"SUMO step {self._step_count + 1} failed: {exc}") from exc
         self._step_count += 1
-        for vid in api.simulation.getArrivedIDList():
-            if vid not in self._controlled:
-                self._veh_type.pop(vid, None)
+        self.vehicles.forget_arrived(api.simulation.getArrivedIDList())

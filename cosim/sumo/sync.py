@@ -9,13 +9,13 @@ between the worlds' local frame and SUMO's, through `cosim.sumo.bridge` only.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from cosim.errors import SimulationError
+from cosim.scene.others import SumoCars
 from cosim.sumo.bridge import SumoBridge
 from cosim.sumo.netcopy import replicate_network
 
@@ -23,36 +23,6 @@ _CHECK_EVERY = 64  # steps between full checks that SUMO still holds our obstacl
 AV_TYPE = "coop_av"
 OBSTACLE_TYPE = "coop_obstacle"
 HUMAN_TYPE = "coop_human"
-
-
-@dataclass(frozen=True)
-class SumoCars:
-    """SUMO-driven vehicles of all worlds in local coordinates (centre poses)."""
-
-    world: np.ndarray  # (K,) int
-    x: np.ndarray
-    y: np.ndarray
-    yaw: np.ndarray
-    speed_mps: np.ndarray
-    length_m: np.ndarray
-    width_m: np.ndarray
-    ids: tuple[str, ...]
-
-    @classmethod
-    def empty(cls) -> SumoCars:
-        """No SUMO cars (one shared, read-only instance: asked for every step)."""
-        return _NO_CARS
-
-
-def _no_cars() -> SumoCars:
-    z = np.zeros(0)
-    z.flags.writeable = False
-    w = np.zeros(0, dtype=np.int64)
-    w.flags.writeable = False
-    return SumoCars(w, z, z, z, z, z, z, ())
-
-
-_NO_CARS = _no_cars()
 
 
 class SumoSync:
@@ -172,18 +142,18 @@ class SumoSync:
     def remove_vehicle(self, vid: str) -> None:
         """Remove a (traffic) vehicle from SUMO."""
         assert self.bridge is not None
-        self.bridge.remove(vid)
+        self.bridge.vehicles.remove(vid)
 
     def add_traffic_car(self, vid: str, **kwargs: Any) -> None:
         """Insert a SUMO-driven car (`SumoBridge.add_traffic_vehicle`'s arguments)."""
         assert self.bridge is not None
-        self.bridge.add_traffic_vehicle(vid, **kwargs)
+        self.bridge.vehicles.add_traffic_vehicle(vid, **kwargs)
 
     def road_position(self, world: int, x_m: float, y_m: float) -> tuple[str, float, int]:
         """SUMO's (edge, pos [m], lane) nearest to world `world`'s local point (x, y) [m]."""
         assert self.bridge is not None
         sx, sy = self.to_sumo(np.array([world]), np.array([x_m]), np.array([y_m]))
-        return self.bridge.road_position(float(sx[0]), float(sy[0]))
+        return self.bridge.vehicles.road_position(float(sx[0]), float(sy[0]))
 
     def add_route_from(self, world: int, edge: str, edges: list[str]) -> str:
         """Add the route `edges` (SUMO ids) of world `world` that starts at `edge`; its id."""
@@ -195,7 +165,7 @@ class SumoSync:
     def add_stop(self, vid: str, edge: str, pos_m: float, lane: int, duration_s: float) -> None:
         """A stop of a traffic car at (edge, pos, lane) for `duration_s` [s]."""
         assert self.bridge is not None
-        self.bridge.add_stop(vid, edge, pos_m, lane, duration_s)
+        self.bridge.vehicles.add_stop(vid, edge, pos_m, lane, duration_s)
 
     # -- controlled vehicles ---------------------------------------------------------
     def add_controlled(
@@ -207,7 +177,7 @@ class SumoSync:
         if vid in self._controlled:
             return
         sx, sy = self.to_sumo(np.array([world]), np.array([x]), np.array([y]))
-        self.bridge.add_controlled(
+        self.bridge.vehicles.add_controlled(
             vid,
             route_id=self.route_id(world),
             type_id=HUMAN_TYPE if kind == "human" else AV_TYPE,
@@ -224,7 +194,7 @@ class SumoSync:
         assert self.bridge is not None
         vid = self.vehicle_id(world, name)
         if vid in self._controlled:
-            self.bridge.remove(vid)
+            self.bridge.vehicles.remove(vid)
             self._controlled.discard(vid)
             self._refresh_exclude()
 
@@ -237,10 +207,10 @@ class SumoSync:
             return
         try:
             if self.n_worlds == 1:  # one world: its copy is the network itself (offset 0)
-                self.bridge.move_controlled(ids, x, y, yaw)
+                self.bridge.vehicles.move_controlled(ids, x, y, yaw)
                 return
             sx, sy = self.to_sumo(world, x, y)
-            self.bridge.move_controlled(ids, sx, sy, yaw)
+            self.bridge.vehicles.move_controlled(ids, sx, sy, yaw)
         except SimulationError as err:
             raise self._explained(err) from None
 
@@ -249,27 +219,27 @@ class SumoSync:
         [m], SUMO angle [deg]), as the world step's fused kernel writes them."""
         assert self.bridge is not None
         try:
-            self.bridge.move_front_poses(ids, front_poses)
+            self.bridge.vehicles.move_front_poses(ids, front_poses)
         except SimulationError as err:
             raise self._explained(err) from None
 
     def controlled_length_m(self, kind: str) -> float:
         """Length [m] SUMO holds for a controlled vehicle of `kind` (its type's)."""
         assert self.bridge is not None
-        return self.bridge._dims_of_type(HUMAN_TYPE if kind == "human" else AV_TYPE)[0]
+        return self.bridge.vehicles.type_dims(HUMAN_TYPE if kind == "human" else AV_TYPE)[0]
 
     # -- obstacles -------------------------------------------------------------------
     def set_obstacles(self, world: int, boxes: np.ndarray) -> list[str]:
         """Replace world `world`'s obstacles by boxes (M, 5): x, y, yaw, length, width."""
         assert self.bridge is not None
         for oid in self._obstacles[world]:
-            self.bridge.remove(oid)
+            self.bridge.vehicles.remove(oid)
         ids = []
         for x, y, yaw, length, width in boxes:
             self._obstacle_serial += 1
             oid = f"w{world}_obs{self._obstacle_serial}"
             sx, sy = self.to_sumo(np.array([world]), np.array([x]), np.array([y]))
-            self.bridge.add_obstacle(
+            self.bridge.vehicles.add_obstacle(
                 oid,
                 x=float(sx[0]),
                 y=float(sy[0]),
@@ -287,7 +257,7 @@ class SumoSync:
         assert self.bridge is not None
         out = np.zeros((len(self._obstacles[world]), 3))
         for i, oid in enumerate(self._obstacles[world]):
-            x, y, yaw = self.bridge.vehicle_pose(oid)
+            x, y, yaw = self.bridge.vehicles.vehicle_pose(oid)
             out[i] = (x - self.offsets[world, 0], y - self.offsets[world, 1], yaw)
         return out
 
@@ -319,7 +289,7 @@ class SumoSync:
         still waiting to enter (its spot held by a car that crashed there a step ago and is
         moved away at this step) is not lost."""
         assert self.bridge is not None
-        present = set(self.bridge.vehicle_ids()) | set(self.bridge.pending_ids())
+        present = set(self.bridge.vehicles.vehicle_ids()) | set(self.bridge.vehicles.pending_ids())
         for w, ids in self._obstacles.items():
             lost = [o for o in ids if o not in present]
             if lost:
@@ -334,7 +304,7 @@ class SumoSync:
         Also checks, cheaply, that SUMO still holds our obstacles: fewer vehicles than ours
         in the count SUMO returns, or every `_CHECK_EVERY` steps, a full look."""
         assert self.bridge is not None
-        count = self.bridge.vehicle_count()
+        count = self.bridge.vehicles.vehicle_count()
         self._steps += 1
         if count < len(self._exclude) or (
             self._steps % _CHECK_EVERY == 0 and any(self._obstacles.values())
@@ -342,7 +312,7 @@ class SumoSync:
             self.check_obstacles()
         if count == len(self._exclude):
             return SumoCars.empty()  # only ours are in the network: nothing to read
-        v = self.bridge.read_vehicles(self._exclude)
+        v = self.bridge.vehicles.read_vehicles(self._exclude)
         if not v.ids:
             return SumoCars.empty()
         if self.n_worlds == 1:  # one world: every car is in it, at offset 0

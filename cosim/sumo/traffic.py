@@ -13,11 +13,10 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from cosim.scenario.schema import LANE_INDEX
 from cosim.scenario.traffic_tables import TrafficConfig, TrafficScatterConfig
 from cosim.scene.track import Track
 from cosim.sumo.sync import SumoSync
-
-LANES = {"right": 0, "left": 1}
 
 
 class TrafficManager:
@@ -105,8 +104,8 @@ class TrafficManager:
     def _insert_flow_car(self, w: int, f: int, rng: np.random.Generator) -> None:
         flow = self.cfg.flows[f]
         lane: int | str = flow.depart_lane
-        if lane in LANES:
-            lane = LANES[str(lane)]
+        if lane in LANE_INDEX:
+            lane = LANE_INDEX[str(lane)]
         elif lane == "random":
             lane = int(rng.integers(0, 2))
         self.sumo.add_traffic_car(
@@ -151,7 +150,7 @@ class TrafficManager:
 
     def _insert_car(self, w: int, c: int) -> None:
         car = self.cfg.cars[c]
-        lane = LANES[car.lane]
+        lane = LANE_INDEX[car.lane]
         placed = self._insert_at(w, f"car_{car.id}_", car.vtype, lane, car.s_m, car.speed_mps)
         if placed is None:
             raise ValueError(f"[traffic.cars] {car.id!r}: s_m = {car.s_m:g} is not on the course")

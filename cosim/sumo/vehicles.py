@@ -1,30 +1,35 @@
 """Vehicle commands of the SUMO bridge: controlled vehicles, obstacles, traffic, reading.
 
-A mixin of `cosim.sumo.bridge.SumoBridge` (which owns the libsumo / traci module as
-``self._api``); nothing here imports libsumo, so the bridge stays the only module that
-does. Poses cross to SUMO only through `cosim.sumo.coords`.
+`VehicleCommands` is a part `cosim.sumo.bridge.SumoBridge` composes (``bridge.vehicles``):
+it owns the registry of the vehicles this process put into SUMO (controlled vehicles,
+obstacles, each vehicle's type and the types' sizes) and reaches SUMO through the
+bridge's live libsumo / traci module; nothing here imports libsumo, so the bridge stays
+the only module that does. Poses cross to SUMO only through `cosim.sumo.coords`.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Sequence
-from itertools import chain, filterfalse
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from cosim.errors import SimulationError
+from cosim.sumo.bulk_read import INVALID_POSITION, read_all
 from cosim.sumo.coords import (
     centre_to_front_bumper,
     front_bumper_to_centre,
     pose_to_sumo,
     sumo_angle_deg_to_yaw,
-    sumo_poses_to_centres,
     yaw_to_sumo_angle_deg,
 )
+from cosim.sumo.obstacle_place import obstacle_stop, stopped_pose
 from cosim.sumo.types import ControlledRecord, SumoVehicles
+
+if TYPE_CHECKING:
+    from cosim.sumo.bridge import SumoBridge
 
 SPEED_MODE_CONTROLLED = 32  # all of SUMO's speed checks off: our dynamics decide the speed
 LANE_CHANGE_MODE_CONTROLLED = 0  # SUMO never changes a controlled vehicle's lane
@@ -37,7 +42,6 @@ KEEP_ROUTE_FREE = 2  # moveToXY: exact pose, any lane or off-road, route adapted
 # track); a controlled vehicle is always within a few metres of a lane or off the road
 MATCH_THRESHOLD_M = 10.0
 OBSTACLE_STOP_S = 1e6  # [s] how long an obstacle's stop lasts (for ever, in practice)
-_INVALID = -1e9  # SUMO reports -1073741824 for the position of a vehicle not on a lane
 
 _FEW = 8  # up to this many moved vehicles, convert poses with math instead of numpy
 
@@ -53,18 +57,55 @@ def _non_finite(vid: str) -> ValueError:
     return ValueError(f"move_controlled: non-finite pose for vehicle {vid!r}")
 
 
-_EMPTY = SumoVehicles(
-    (), *(np.zeros(0, dtype=np.float64) for _ in range(6)), type_ids=()
-)  # fmt: skip
-
-
 class VehicleCommands:
-    """Vehicle-level SUMO commands (see the module docstring)."""
+    """Vehicle-level SUMO commands of one bridge (see the module docstring)."""
 
-    _api: Any
-    _errors: tuple[type[BaseException], ...]
+    def __init__(self, bridge: SumoBridge):
+        self._bridge = bridge
+        self.clear({})
 
-    def _dims_of_type(self, type_id: str) -> tuple[float, float]:
+    def clear(self, type_dims: dict[str, tuple[float, float]]) -> None:
+        """Forget every vehicle (SUMO was started or reloaded); `type_dims`: the sizes
+        (length, width [m]) of the types the bridge defines."""
+        self._controlled: dict[str, ControlledRecord] = {}
+        self._obstacles: dict[str, tuple[float, float, float]] = {}
+        self._veh_type: dict[str, str] = {}  # vehicle id -> type id (cache)
+        self._type_dims: dict[str, tuple[float, float]] = dict(type_dims)
+        self.readded_count = 0  # controlled vehicles re-added after SUMO dropped them
+
+    @property
+    def _api(self) -> Any:
+        return self._bridge._api
+
+    @property
+    def _errors(self) -> tuple[type[BaseException], ...]:
+        return self._bridge._errors
+
+    def _require_live(self) -> Any:
+        return self._bridge._require_live()
+
+    def set_type_dims(self, type_id: str, length_m: float, width_m: float) -> None:
+        """The size of a type the bridge (re)defined."""
+        self._type_dims[type_id] = (length_m, width_m)
+
+    def forget_arrived(self, ids: Iterable[str]) -> None:
+        """Drop the cached types of SUMO-driven cars that left the network."""
+        for vid in ids:
+            if vid not in self._controlled:
+                self._veh_type.pop(vid, None)
+
+    @property
+    def controlled_ids(self) -> tuple[str, ...]:
+        """Ids of the vehicles we move with move_controlled, in the order added."""
+        return tuple(self._controlled)
+
+    @property
+    def obstacle_ids(self) -> frozenset[str]:
+        """Ids of the obstacles (stopped SUMO vehicles; read_vehicles includes them)."""
+        return frozenset(self._obstacles)
+
+    def type_dims(self, type_id: str) -> tuple[float, float]:
+        """(length, width) [m] of a vehicle type (asked of SUMO once, then cached)."""
         dims = self._type_dims.get(type_id)
         if dims is None:
             vt = self._api.vehicletype
@@ -99,7 +140,7 @@ class VehicleCommands:
         the next step(). Call move_controlled for it every step from then on."""
         self._require_live()
         self._check_new_id(veh_id)
-        length_m, _ = self._dims_of_type(type_id)
+        length_m, _ = self.type_dims(type_id)
         rec = ControlledRecord(route_id=route_id, type_id=type_id, length_m=length_m)
         try:
             self._insert_controlled(veh_id, rec)
@@ -126,8 +167,9 @@ class VehicleCommands:
             finite = np.isfinite(xa) & np.isfinite(ya) & np.isfinite(yawa)
             raise _non_finite(ids[int(np.argmin(finite))])
         xs, ys = centre_to_front_bumper(xa, ya, yawa, np.array(self._lengths_of(ids)))
-        navs = yaw_to_sumo_angle_deg(yawa).tolist()
-        self._send_moves(api, ids, zip(xs.tolist(), ys.tolist(), navs, strict=True))
+        navs = np.asarray(yaw_to_sumo_angle_deg(yawa)).tolist()
+        xl, yl = np.asarray(xs).tolist(), np.asarray(ys).tolist()
+        self._send_moves(api, ids, zip(xl, yl, navs, strict=True))
 
     def move_front_poses(self, ids: Sequence[str], front_poses: Iterable[Sequence[float]]) -> None:
         """moveToXY controlled vehicles to poses already in SUMO's terms: front-bumper
@@ -150,7 +192,7 @@ class VehicleCommands:
         self._send_moves(api, ids, (pose_to_sumo(*pose) for pose in poses))
 
     def _send_moves(
-        self, api: Any, ids: Sequence[str], front_poses: Iterable[tuple[float, float, float]]
+        self, api: Any, ids: Sequence[str], front_poses: Iterable[Sequence[float]]
     ) -> None:
         """moveToXY each vehicle to its (front-bumper x, y [m], SUMO angle [deg]); one SUMO
         dropped is re-added there."""
@@ -212,30 +254,15 @@ class VehicleCommands:
             raise ValueError(f"obstacle {obs_id!r}: length_m and width_m must be > 0")
         if not all(math.isfinite(float(v)) for v in (x, y, yaw)):
             raise ValueError(f"obstacle {obs_id!r}: non-finite pose ({x}, {y}, {yaw})")
-        sim = api.simulation
-        # a stop must be on an edge: a centre inside a (tiny) junction moves along the box
-        # axis onto the next or previous edge (the returned pose says where it went)
-        step = 0.5 * length + 0.5
-        for shift in (0.0, step, -step):
-            px = float(x) + shift * math.cos(float(yaw))
-            py = float(y) + shift * math.sin(float(yaw))
-            edge, pos, lane = sim.convertRoad(px, py, False, "passenger")
-            if not edge.startswith(":"):
-                break
-        else:
-            raise SimulationError(
-                f"obstacle {obs_id!r} at ({x}, {y}) is inside junction {edge!r}; put it on an edge"
-            )
-        lane_len = float(api.lane.getLength(f"{edge}_{lane}"))
-        front = min(max(float(pos) + 0.5 * length, length), lane_len)
+        edge, lane, front = obstacle_stop(api, obs_id, x, y, yaw, length)
         type_id = f"__obstacle_{length:.3f}x{width:.3f}"
-        if type_id not in self._vtypes:
-            self.add_vehicle_type(
+        if type_id not in self._bridge.vehicle_types:
+            self._bridge.add_vehicle_type(
                 type_id, length_m=length, width_m=width, max_speed_mps=1.0,
                 color=(200, 40, 40), params={"speedDev": 0.0},
             )  # fmt: skip
         route_id = f"__edge_{edge}"
-        self.add_route(route_id, [edge])
+        self._bridge.add_route(route_id, [edge])
         try:
             self._insert(obs_id, route_id, type_id, departLane=str(int(lane)),
                          departPos=repr(front), departSpeed="0")  # fmt: skip
@@ -243,11 +270,7 @@ class VehicleCommands:
             api.vehicle.setLaneChangeMode(obs_id, 0)
         except self._errors as exc:
             raise SimulationError(f"cannot add obstacle {obs_id!r}: {exc}") from exc
-        fx, fy = sim.convert2D(edge, front, int(lane))
-        bx, by = sim.convert2D(edge, max(front - length, 0.0), int(lane))
-        yaw_lane = math.atan2(fy - by, fx - bx)
-        cx, cy = front_bumper_to_centre(fx, fy, yaw_lane, length)
-        pose = (float(cx), float(cy), yaw_lane)
+        pose = stopped_pose(api, edge, front, lane, length)
         self._obstacles[obs_id] = pose
         self._veh_type[obs_id] = type_id
         return pose
@@ -267,7 +290,7 @@ class VehicleCommands:
         `depart_speed` [m/s] or SUMO's word ("max", "desired", "random")."""
         self._require_live()
         self._check_new_id(veh_id)
-        self._dims_of_type(type_id)
+        self.type_dims(type_id)
         lane = str(int(depart_lane)) if isinstance(depart_lane, int | np.integer) else depart_lane
         speed = depart_speed if isinstance(depart_speed, str) else repr(float(depart_speed))
         try:
@@ -314,52 +337,10 @@ class VehicleCommands:
 
     def read_vehicles(self, exclude: frozenset[str] = frozenset()) -> SumoVehicles:
         """Every vehicle in the network not in `exclude` (pass the controlled ids), as
-        centre poses in our convention (vehicles not yet inserted are left out).
-
-        Direct getters mapped over the ids at C level (no Python per car): cheaper than
-        subscriptions in libsumo (docs/sumo_bridge.md); poses are converted in numpy.
-        """
-        api = self._require_live()
-        ids = api.vehicle.getIDList()
-        if exclude:
-            ids = list(filterfalse(exclude.__contains__, ids))
-        n = len(ids)
-        if not n:
-            return _EMPTY
-        gp, ga, gs = self._getters(api)
-        xy = np.fromiter(chain.from_iterable(map(gp, ids)), np.float64, 2 * n).reshape(n, 2)
-        angle = np.fromiter(map(ga, ids), np.float64, n)
-        speed = np.fromiter(map(gs, ids), np.float64, n)
-        on_net = xy[:, 0] > _INVALID  # added and moved, but not inserted until the next step
-        if not on_net.all():
-            keep = np.flatnonzero(on_net)
-            ids = [ids[i] for i in keep.tolist()]
-            if not ids:
-                return _EMPTY
-            xy, angle, speed = xy[keep], angle[keep], speed[keep]
-            n = len(ids)
-        types = list(map(self._veh_type.get, ids))
-        if None in types:
-            types = [t or self._type_of(v) for v, t in zip(ids, types, strict=True)]
-        dims = map(self._type_dims.__getitem__, types)
-        try:
-            lw = np.fromiter(chain.from_iterable(dims), np.float64, 2 * n)
-        except KeyError:
-            lw = np.array([self._dims_of_type(t) for t in types], dtype=np.float64)
-        cx, cy, yaw, length_m, width_m = sumo_poses_to_centres(xy, angle, lw.reshape(n, 2))
-        return SumoVehicles(
-            ids=tuple(ids), x=cx, y=cy, yaw=yaw, speed_mps=speed, length_m=length_m,
-            width_m=width_m, type_ids=tuple(types),
-        )  # fmt: skip
-
-    def _getters(self, api: Any) -> tuple[Any, Any, Any]:
-        """SUMO's position, angle and speed getters of one vehicle id, the cheapest there
-        are: libsumo's compiled functions themselves (no Python wrapper per call)."""
-        raw = getattr(api, "_libsumo", None)
-        if raw is not None and hasattr(raw, "vehicle_getAngle"):
-            return raw.vehicle_getPosition, raw.vehicle_getAngle, raw.vehicle_getSpeed
-        veh = api.vehicle
-        return veh.getPosition, veh.getAngle, veh.getSpeed
+        centre poses in our convention (vehicles not yet inserted are left out); in bulk
+        (`cosim.sumo.bulk_read`)."""
+        return read_all(self._require_live(), exclude, self._veh_type, self._type_of,
+                        self._type_dims, self.type_dims)  # fmt: skip
 
     def _on_lane(self, veh_id: str) -> tuple[float, float, float] | None:
         """SUMO's front-bumper x, y and angle, or None while the vehicle waits to enter."""
@@ -369,7 +350,7 @@ class VehicleCommands:
             nav = api.vehicle.getAngle(veh_id)
         except self._errors as exc:
             raise SimulationError(f"vehicle {veh_id!r} is not in SUMO: {exc}") from exc
-        return None if xf < _INVALID or yf < _INVALID else (xf, yf, nav)
+        return None if xf < INVALID_POSITION or yf < INVALID_POSITION else (xf, yf, nav)
 
     def vehicle_pose(self, veh_id: str) -> tuple[float, float, float]:
         """Centre pose (x, y [m], yaw [rad]) SUMO reports for one vehicle (for an obstacle
@@ -381,7 +362,7 @@ class VehicleCommands:
             raise SimulationError(f"vehicle {veh_id!r} is not in the network (not inserted yet)")
         xf, yf, nav = raw
         yaw = float(sumo_angle_deg_to_yaw(nav))
-        length, _ = self._dims_of_type(self._type_of(veh_id))
+        length, _ = self.type_dims(self._type_of(veh_id))
         cx, cy = front_bumper_to_centre(xf, yf, yaw, length)
         return float(cx), float(cy), yaw
 

@@ -29,7 +29,7 @@ from cosim import rewards
 from cosim.drivers import AGENT, Driver
 from cosim.errors import ConfigError, NetworkError
 from cosim.observation import ObservationLayout, build_observations, fill_own_payload
-from cosim.scenario.schema import ScenarioConfig
+from cosim.scenario.schema import LANE_INDEX, ScenarioConfig
 from cosim.scene.rays import DEFAULT_RAY_ANGLES_DEG
 from cosim.scene.shapes import SceneGeometry
 from cosim.scene.track import Track, load_track
@@ -42,18 +42,16 @@ from cosim.vehicle import dynamics
 from cosim.vehicle.actions import clip_finite
 from cosim.vehicle.params import vehicle_params
 from cosim.world.checks import check_draws, check_driver_options, check_track_fit, obstacle_slots
-from cosim.world.draws import WorldDraw
-from cosim.world.episodes import EpisodeMixin
+from cosim.world.episodes import Episodes
 from cosim.world.fused import FusedStep
-from cosim.world.reference import ReferenceStepMixin, StepBuffers, StepResult
+from cosim.world.reference import ReferenceStep, StepBuffers, StepResult
 from cosim.world.shaping import BoxInPath
 from cosim.world.snapshot import WorldSnapshot, snapshot_of
 from cosim.world.status import FINISHED, RACING
+from cosim.world.vehicle_arrays import VehicleArrays
 
-LANE_FLAG = {"right": 0, "left": 1}
 
-
-class WorldBatch(EpisodeMixin, ReferenceStepMixin):
+class WorldBatch:
     """B worlds of `cfg` sharing one SUMO simulation; see the module docstring."""
 
     def __init__(
@@ -89,7 +87,6 @@ class WorldBatch(EpisodeMixin, ReferenceStepMixin):
         drawn_latency = cfg.draws.v2v_latency_steps if cfg.draws is not None else None
         self.v2v = V2VChannel(cfg.v2v, self.names, self.B, self.layout.payload_dim,
                               None if drawn_latency is None else drawn_latency[1])  # fmt: skip
-        self.world_draws: list[WorldDraw | None] = [None] * self.B  # this episode's [draws]
         self.partners = self._partner_matrix()
         self.sumo = SumoSync(
             cfg.track.net,
@@ -105,6 +102,7 @@ class WorldBatch(EpisodeMixin, ReferenceStepMixin):
         )
         self.traffic = TrafficManager(cfg.traffic, self.sumo, self.track, self.dt_s)
         self._alloc_state()
+        self.episodes = Episodes(self)  # resets, respawns; what each episode drew
         self.rng = np.random.default_rng(cfg.seed)
         self._alloc_step_scratch()
         self._started = False
@@ -113,6 +111,7 @@ class WorldBatch(EpisodeMixin, ReferenceStepMixin):
         # same results through the separate stages (kept for tests and profiling)
         self.fused = True
         self._fused = FusedStep(self)
+        self._reference = ReferenceStep(self)
 
     # -- set-up ------------------------------------------------------------------------
     def _load_track(self) -> Track:
@@ -155,26 +154,14 @@ class WorldBatch(EpisodeMixin, ReferenceStepMixin):
         """Per-vehicle and per-world state arrays (filled by the resets)."""
         cfg = self.cfg
         n = self.N
-        self.world_of = np.repeat(np.arange(self.B), self.V)
-        self.slot_of = np.tile(np.arange(self.V), self.B)
-        self.lane = np.tile([LANE_FLAG[v.lane] for v in cfg.vehicles], self.B).astype(np.int64)
+        self.vehicles = VehicleArrays.allocate(
+            self.B,
+            [LANE_INDEX[v.lane] for v in cfg.vehicles],
+            n_terms=len(rewards.TERMS),
+            n_crash_codes=len(rewards.CRASH_NAMES),
+        )
         self.kind = tuple(v.kind for v in cfg.vehicles)
-        self.state = np.zeros((n, dynamics.STATE_DIM))
-        self.status = np.full(n, RACING, dtype=np.int8)
-        self.start_pose = np.zeros((n, 3))
-        self.s = np.zeros(n)
-        self.d = np.zeros(n)
-        self.hint = np.zeros(n, dtype=np.int64)
-        self.best_s = np.zeros(n)
-        self.last_gate = np.full(n, -1, dtype=np.int64)
-        self.prev_steer = np.zeros(n)
-        self.crashes = np.zeros((n, 4), dtype=np.int64)
-        self.finish_step = np.full(n, -1, dtype=np.int64)
-        self.term_sums = np.zeros((n, len(rewards.TERMS)))
         self.steps = np.zeros(self.B, dtype=np.int64)
-        self.episode = np.zeros(self.B, dtype=np.int64)
-        self.layouts: list[tuple] = [() for _ in range(self.B)]
-        self.start_stagger: list[tuple[int, float]] = [(0, 0.0)] * self.B  # (lead lane, gap m)
         self.obstacle_boxes: list[np.ndarray] = [np.zeros((0, 5)) for _ in range(self.B)]
         self.obstacle_sd: list[np.ndarray] = [np.zeros((0, 2)) for _ in range(self.B)]
         self._pending_obstacle_readback = np.zeros(self.B, dtype=bool)
@@ -189,7 +176,7 @@ class WorldBatch(EpisodeMixin, ReferenceStepMixin):
         cfg, n = self.cfg, self.N
         self._sumo_ids = [
             self.sumo.vehicle_id(int(w), self.names[v])
-            for w, v in zip(self.world_of, self.slot_of, strict=True)
+            for w, v in zip(self.vehicles.world_of, self.vehicles.slot_of, strict=True)
         ]
         self._no_arrivals = (
             np.zeros(0, np.int64),
@@ -207,7 +194,6 @@ class WorldBatch(EpisodeMixin, ReferenceStepMixin):
         self._buf = StepBuffers(n)
         self._box_in_path = BoxInPath(self)
         self._payload = np.zeros((n, self.layout.payload_dim), dtype=np.float32)
-        self._lane_flag = self.lane.astype(np.float32)
         self._limit_steps = round(cfg.episode.time_limit_s / self.dt_s)
         # a world's episode is over when all its agents are done (all vehicles if no agent)
         watched = np.zeros(self.V, dtype=bool)
@@ -223,12 +209,27 @@ class WorldBatch(EpisodeMixin, ReferenceStepMixin):
             m[a, b] = m[b, a] = True
         return m
 
+    # -- episodes -----------------------------------------------------------------------
+    def reset(self, seed: int | None = None) -> np.ndarray:
+        """Full reset: (re)start SUMO with a seed drawn from `seed`, reset every world;
+        the first observation (B, V, obs_dim)."""
+        return self.episodes.reset(seed)
+
+    def reset_worlds(self, worlds: Sequence[int]) -> None:
+        """Start a new episode in the given worlds only (SUMO keeps running)."""
+        self.episodes.reset_worlds(worlds)
+
     # -- stepping ------------------------------------------------------------------------
     def step(self, agent_actions: np.ndarray | None = None) -> StepResult:
         """Advance every world by one control step (see the module docstring)."""
         if self.fused:
             return self._fused.step(agent_actions)
-        return self.reference_step(agent_actions)
+        return self._reference.step(agent_actions)
+
+    def reference_step(self, agent_actions: np.ndarray | None = None) -> StepResult:
+        """`step` through the separate stages (`cosim.world.reference`): the same results
+        as the fused step, kept for tests and profiling."""
+        return self._reference.step(agent_actions)
 
     def _check_actions(self, actions: np.ndarray | None) -> np.ndarray:
         """The agents' actions as (B, A, 2) in [-1, 1]; ValueError for a bad shape, NaN, inf."""
@@ -252,14 +253,18 @@ class WorldBatch(EpisodeMixin, ReferenceStepMixin):
 
     def _push_to_sumo(self, racing: np.ndarray) -> None:
         if racing.all():  # the usual case: everybody moves
-            st, ids, world = self.state, self._sumo_ids, self.world_of
+            st, ids, world = self.vehicles.state, self._sumo_ids, self.vehicles.world_of
             self.sumo.move(ids, world, st[:, dynamics.X], st[:, dynamics.Y], st[:, dynamics.YAW])
             return
         idx = np.flatnonzero(racing)
         ids = [self._sumo_ids[g] for g in idx]
-        st = self.state[idx]
+        st = self.vehicles.state[idx]
         self.sumo.move(
-            ids, self.world_of[idx], st[:, dynamics.X], st[:, dynamics.Y], st[:, dynamics.YAW]
+            ids,
+            self.vehicles.world_of[idx],
+            st[:, dynamics.X],
+            st[:, dynamics.Y],
+            st[:, dynamics.YAW],
         )
 
     def _advance_sumo(self) -> None:
@@ -276,9 +281,14 @@ class WorldBatch(EpisodeMixin, ReferenceStepMixin):
     def _mark_finished(self, finished_now: np.ndarray) -> None:
         """Vehicles that crossed the finish this step: their finish step, out of SUMO."""
         for g in np.flatnonzero(finished_now):
-            self.status[g] = FINISHED
-            self.finish_step[g] = self.steps[self.world_of[g]]
-            self.sumo.remove_controlled(int(self.world_of[g]), self.names[self.slot_of[g]])
+            self.vehicles.status[g] = FINISHED
+            self.vehicles.finish_step[g] = self.steps[self.vehicles.world_of[g]]
+            self._remove_from_sumo(int(g))
+
+    def _remove_from_sumo(self, g: int) -> None:
+        """Vehicle g out of SUMO (it finished, waits to respawn or is out)."""
+        veh = self.vehicles
+        self.sumo.remove_controlled(int(veh.world_of[g]), self.names[veh.slot_of[g]])
 
     def _readback_obstacles(self) -> None:
         for w in np.flatnonzero(self._pending_obstacle_readback):
@@ -294,14 +304,19 @@ class WorldBatch(EpisodeMixin, ReferenceStepMixin):
 
     def _observe(self, first: bool = False, worlds: Sequence[int] | None = None) -> None:
         """Rays, V2V exchange and observation rows (only `worlds`' rows if given)."""
-        racing = self.status == RACING
+        racing = self.vehicles.status == RACING
         if first:
-            self.geometry.update_vehicles(self.state, racing)
+            self.geometry.update_vehicles(self.vehicles.state, racing)
         self.geometry.cast(
-            self.state, racing, self.ray_angles_rad, self.range_m, self.rays_m, self.ray_hit
+            self.vehicles.state,
+            racing,
+            self.ray_angles_rad,
+            self.range_m,
+            self.rays_m,
+            self.ray_hit,
         )
         payload = self._payload
-        st = self.state
+        st = self.vehicles.state
         fill_own_payload(
             self.rays_m,
             st[:, dynamics.VX],
@@ -310,17 +325,17 @@ class WorldBatch(EpisodeMixin, ReferenceStepMixin):
             self.params.top_speed_mps,
             payload,
         )
-        pose = np.ascontiguousarray(self.state[:, dynamics.X : dynamics.YAW + 1])
+        pose = np.ascontiguousarray(self.vehicles.state[:, dynamics.X : dynamics.YAW + 1])
         if first or self.v2v.n_links == 0:
             arrivals = self._no_arrivals
         else:
             arrivals = self.v2v.exchange(payload, pose[:, :2], racing, self.rng)
         if worlds is None:
             build_observations(
-                self.layout, payload, self._lane_flag, pose, arrivals, out=self.observation
+                self.layout, payload, self.vehicles.lane_flag, pose, arrivals, out=self.observation
             )
             return
-        obs = build_observations(self.layout, payload, self._lane_flag, pose, arrivals)
+        obs = build_observations(self.layout, payload, self.vehicles.lane_flag, pose, arrivals)
         rows = np.concatenate([np.arange(w * self.V, (w + 1) * self.V) for w in worlds])
         self.observation[rows] = obs[rows]
 

@@ -109,10 +109,15 @@ def check_traffic_fit(c: ScenarioConfig, t: Track, file: str) -> None:
             )
 
 
+def observation_layout(cfg: ScenarioConfig) -> ObservationLayout:
+    """The observation blocks of every vehicle in worlds of `cfg`."""
+    n_rays = len(cfg.sensors.ray_angles_deg or DEFAULT_RAY_ANGLES_DEG)
+    return ObservationLayout(n_rays, cfg.v2v.partner_slots)
+
+
 def observation_size(cfg: ScenarioConfig) -> int:
     """Length of every vehicle's observation vector in worlds of `cfg`."""
-    n_rays = len(cfg.sensors.ray_angles_deg or DEFAULT_RAY_ANGLES_DEG)
-    return ObservationLayout(n_rays, cfg.v2v.partner_slots).dim
+    return observation_layout(cfg).dim
 
 
 def check_draws(cfg: ScenarioConfig, agents: Sequence[str], file: str) -> None:

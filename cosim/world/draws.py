@@ -1,5 +1,5 @@
 """A world's draws at an episode start (`[draws]`): which seats race, who drives the
-partners, the V2V channel. Drawn from the world batch's RNG, nothing drawn for a field
+partners, the V2V channel, a lane swap. Drawn from the world batch's RNG, nothing drawn for a field
 that is not set (older scenarios keep their seeds)."""
 
 from __future__ import annotations
@@ -22,10 +22,11 @@ class WorldDraw:
     present: tuple[bool, ...]  # per vehicle slot
     partners: tuple[PartnerDraw | None, ...]  # per slot: None = the seat's own driver
     v2v: tuple[float, int, float]  # loss probability, latency [steps], range [m]
+    lanes_swapped: bool = False  # every vehicle drives the other lane this episode
 
 
 def draw_world(
-    cfg: ScenarioConfig, agent_slots: Sequence[int], rng: np.random.Generator
+    cfg: ScenarioConfig, agent_slots: Sequence[int] | np.ndarray, rng: np.random.Generator
 ) -> WorldDraw:
     """The draws of one world's episode (all seats, their own drivers and the scenario's
     channel when `cfg.draws` is None)."""
@@ -62,4 +63,5 @@ def draw_world(
         latency = int(rng.integers(d.v2v_latency_steps[0], d.v2v_latency_steps[1] + 1))
     if d.v2v_range_m is not None:
         range_m = float(rng.uniform(*d.v2v_range_m))
-    return WorldDraw(tuple(present), tuple(partners), (loss, latency, range_m))
+    swapped = d.lane_swap_prob is not None and bool(rng.random() < d.lane_swap_prob)
+    return WorldDraw(tuple(present), tuple(partners), (loss, latency, range_m), swapped)

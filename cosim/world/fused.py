@@ -59,7 +59,7 @@ class FusedStep:
 
     def _lengths(self) -> np.ndarray:
         w = self.world
-        kinds = [w.kind[int(v)] for v in w.slot_of]
+        kinds = [w.kind[int(v)] for v in w.vehicles.slot_of]
         return 0.5 * np.array([w.sumo.controlled_length_m(k) for k in kinds])
 
     def _bound(self) -> bool:
@@ -73,16 +73,16 @@ class FusedStep:
         w, geo, t = self.world, self.world.geometry, self.world.track
         if self.half_length is None:
             self.half_length = self._lengths()
-        grid, v2v, buf = geo.grid, w.v2v, w._buf
+        grid, v2v, buf, veh = geo.grid, w.v2v, w._buf, w.vehicles
         corners, group, owner, kind = geo._buf
         self._bound_buf, self._bound_track = geo._buf, t
         f = {
-            "agent_idx": w._agent_idx, "status": w.status, "steer": self.steer,
+            "agent_idx": w._agent_idx, "status": veh.status, "steer": self.steer,
             "throttle": self.throttle, "racing": self.racing, "timed": self.timed,
-            "state": w.state, "packed": w.params._packed, "h": self.h,
+            "state": veh.state, "packed": w.params._packed, "h": self.h,
             "substeps": self.substeps, "half_length": self.half_length,
             "offsets": self.offsets, "world_of": geo.world_of, "front": self.front,
-            "hint": w.hint, "hint_in": self.hint_in, "s": w.s, "d": w.d,
+            "hint": veh.hint, "hint_in": self.hint_in, "s": veh.s, "d": veh.d,
             "ref": t.reference, "nrm": t.reference_normals, "ref_s": t.s,
             "window": PROJECT_WINDOW, "length": geo._length, "width": geo._width,
             "rect_corners": corners, "rect_group": group, "rect_owner": owner,
@@ -90,13 +90,13 @@ class FusedStep:
             "lane_table": t._lane_table, "lane_now": buf.lane, "grid_params": grid.params,
             "cell_start": grid.cell_start, "cell_items": grid.cell_items,
             "segs": grid.segments, "hit_static": geo._hit_static, "hit_rect": geo._hit_rect,
-            "n_vehicles": w.V, "lane_assigned": w.lane, "gate_s": t.gate_s_m,
-            "finish_s": float(t.finish_s_m), "last_gate": w.last_gate, "best_s": w.best_s,
-            "prev_steer": w.prev_steer, "partner_w": w._partner_weights,
+            "n_vehicles": w.V, "lane_assigned": veh.lane, "gate_s": t.gate_s_m,
+            "finish_s": float(t.finish_s_m), "last_gate": veh.last_gate, "best_s": veh.best_s,
+            "prev_steer": veh.prev_steer, "partner_w": w._partner_weights,
             "weights": w._weights, "dt_s": float(w.dt_s), "smooth_rad": w._smooth_rad,
             "smooth_min_mps": w._smooth_min_speed_mps, "scratch": buf.scratch,
             "own_gates": buf.own, "other_gates": buf.other, "finished": buf.finished,
-            "term_sums": w.term_sums, "racing_now": self.racing_now,
+            "term_sums": veh.term_sums, "racing_now": self.racing_now,
             "angles": w.ray_angles_rad, "range_m": float(w.range_m), "rays_m": w.rays_m,
             "ray_hit": w.ray_hit, "top_speed_mps": float(w.params.top_speed_mps),
             "payload": w._payload, "sender": v2v.sender, "receiver": v2v.receiver,
@@ -105,7 +105,7 @@ class FusedStep:
             "depth": int(v2v._depth), "buf_payload": v2v._payload, "buf_pos": v2v._pos,
             "buf_ok": v2v._ok, "sent": v2v.sent, "delivered": v2v.delivered,
             "link_idx": self.link_idx, "link_slot": self.link_slot,
-            "lane_flag": w._lane_flag, "slots": int(w.layout.partner_slots),
+            "lane_flag": veh.lane_flag, "slots": int(w.layout.partner_slots),
             "scale": POSITION_SCALE_M, "observation": w.observation,
             "done_from": FINISHED, "unwatched": w._unwatched, "steps": w.steps,
             "limit_steps": int(w._limit_steps),
@@ -123,7 +123,7 @@ class FusedStep:
         do_dynamics = not w.drivers
         code, bad = step_state.front(st, flat, True, do_dynamics)
         if code == step_kernels.HAS_WAITING:
-            w._retry_waiting()
+            w.episodes.retry_waiting()
             code, bad = step_state.front(st, flat, False, do_dynamics)
         if code >= 0:
             w._check_actions(agent_actions)  # raises the reference step's error
@@ -187,7 +187,7 @@ class FusedStep:
         if any_finished:
             w._mark_finished(finished_now)
         if any_crash:
-            w._handle_crashes(crash)
+            w.episodes.handle_crashes(crash)
         done = np.empty(n, dtype=np.bool_)
         truncated = np.empty(w.B, dtype=np.bool_)
         over = np.empty(w.B, dtype=np.bool_)

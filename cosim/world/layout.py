@@ -24,13 +24,13 @@ import numpy as np
 
 from cosim.errors import ConfigError
 from cosim.scenario.placement_tables import ObstacleConfig, StartConfig
+from cosim.scenario.schema import LANE_INDEX
 
 HELDOUT_SEED = 20_240_613  # fixed: the held-out layouts are the same for every user
 VALIDATION_SEED = 20_251_217  # fixed, a separate stream: the validation layouts
 _GRID_M = 1.0  # [m] obstacle positions are multiples of this
 _MAX_TRIES = 2000
 _HELDOUT_BUDGET = 20_000  # draws in all for a held-out set (a second at most)
-LANE_INDEX = {"right": 0, "left": 1}
 
 
 @dataclass(frozen=True)

@@ -1,14 +1,14 @@
 """The reference step of a world batch: the separate stages the fused kernels reproduce.
 
-`ReferenceStepMixin` is a part of `cosim.world.batch.WorldBatch` (which owns every array
-named here); `StepResult` is what both steps return. The fused step (`cosim.world.fused`)
-must give the same arrays bit for bit; tests compare the two.
+`ReferenceStep` is a part the world batch (`cosim.world.batch.WorldBatch`) composes, as
+it composes the fused step; `StepResult` is what both steps return. The fused step
+(`cosim.world.fused`) must give the same arrays bit for bit; tests compare the two.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -17,6 +17,9 @@ from cosim.drivers import act_all
 from cosim.vehicle import dynamics
 from cosim.world.status import FINISHED, RACING, WAITING
 from cosim.world.views import build_views
+
+if TYPE_CHECKING:
+    from cosim.world.batch import WorldBatch
 
 
 @dataclass
@@ -71,115 +74,95 @@ class StepBuffers:
         self.lane = np.zeros(n, dtype=np.int64)
 
 
-class ReferenceStepMixin:
-    """`WorldBatch.reference_step` and its stages (see the module docstring)."""
+class ReferenceStep:
+    """The reference step of one `WorldBatch` (see the module docstring)."""
 
-    # set by WorldBatch.__init__ (declared for readers and type checkers)
-    cfg: Any
-    track: Any
-    rng: np.random.Generator
-    _box_in_path: Any
+    def __init__(self, world: WorldBatch):
+        self.world = world
 
-    def reference_step(self, agent_actions: np.ndarray | None = None) -> StepResult:
+    def step(self, agent_actions: np.ndarray | None = None) -> StepResult:
         """`step` through the separate stages (what the fused kernels must reproduce)."""
-        if not self._started:
+        wb, veh = self.world, self.world.vehicles
+        if not wb._started:
             raise RuntimeError("call reset() before step()")
-        acts = self._check_actions(agent_actions) if len(self.agent_slots) else None
-        self._retry_waiting()
-        racing = self.status == RACING
-        timed = self.status <= WAITING  # the clock runs for a car waiting to restart
-        # 1. agents' actions
-        steer = np.zeros(self.N)
-        throttle = np.zeros(self.N)
-        if acts is not None:
-            steer[self._agent_idx] = acts[..., 0].reshape(-1)
-            throttle[self._agent_idx] = acts[..., 1].reshape(-1)
-        # 2. drivers act on the previous snapshot
-        drv_idx = [g for g in self.drivers if racing[g]]
-        if drv_idx:
-            views = build_views(self.snapshot(), drv_idx)
-            out = np.clip(act_all([self.drivers[g] for g in drv_idx], views), -1.0, 1.0)
-            steer[drv_idx] = out[:, 0]
-            throttle[drv_idx] = out[:, 1]
+        acts = wb._check_actions(agent_actions) if len(wb.agent_slots) else None
+        wb.episodes.retry_waiting()
+        racing = veh.status == RACING
+        timed = veh.status <= WAITING  # the clock runs for a car waiting to restart
+        steer, throttle = self._controls(acts, racing)  # 1.-2. agents and drivers
         # 3. dynamics
         dynamics.step(
-            self.state,
-            steer,
-            throttle,
-            self.params,
-            self.dt_s,
-            self.cfg.physics.substeps,
-            active=racing,
+            veh.state, steer, throttle, wb.params, wb.dt_s, wb.cfg.physics.substeps, active=racing
         )
         # 4. SUMO (background traffic enters before the step)
-        self._push_to_sumo(racing)
-        self._advance_sumo()
+        wb._push_to_sumo(racing)
+        wb._advance_sumo()
         # 5. projection and rays
-        self._project(racing)
-        self.geometry.update_vehicles(self.state, racing)
+        pts = np.ascontiguousarray(veh.state[:, dynamics.X : dynamics.Y + 1])
+        wb.track.project_into(pts, veh.hint, veh.s, veh.d)
+        wb.geometry.update_vehicles(veh.state, racing)
         # 6. collisions, checkpoints, finish, rewards
-        lane_now = self._buf.lane
-        self.track.lane_of_into(self.s, self.d, lane_now)
-        crash = self.geometry.collisions(racing, lane_now)  # off the road = border crash
+        lane_now = wb._buf.lane
+        wb.track.lane_of_into(veh.s, veh.d, lane_now)
+        crash = wb.geometry.collisions(racing, lane_now)  # off the road = border crash
         result = self._score(racing, timed, lane_now, crash)
         # 7. V2V and observations
-        self._observe()
-        result.observation = self.observation.reshape(self.B, self.V, -1)
+        wb._observe()
+        result.observation = wb.observation.reshape(wb.B, wb.V, -1)
         return result
 
-    def _project(self, racing: np.ndarray) -> None:
-        """Track-relative (s, d) of every vehicle (non-racing ones have not moved)."""
-        pts = np.ascontiguousarray(self.state[:, dynamics.X : dynamics.Y + 1])
-        self.track.project_into(pts, self.hint, self.s, self.d)
+    def _controls(
+        self, acts: np.ndarray | None, racing: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Steer and throttle of every vehicle: the agents' actions, then the drivers'
+        (acting on the previous snapshot)."""
+        wb = self.world
+        steer = np.zeros(wb.N)
+        throttle = np.zeros(wb.N)
+        if acts is not None:
+            steer[wb._agent_idx] = acts[..., 0].reshape(-1)
+            throttle[wb._agent_idx] = acts[..., 1].reshape(-1)
+        drv_idx = [g for g in wb.drivers if racing[g]]
+        if drv_idx:
+            views = build_views(wb.snapshot(), drv_idx)
+            out = np.clip(act_all([wb.drivers[g] for g in drv_idx], views), -1.0, 1.0)
+            steer[drv_idx] = out[:, 0]
+            throttle[drv_idx] = out[:, 1]
+        return steer, throttle
 
     def _score(
         self, racing: np.ndarray, timed: np.ndarray, lane_now: np.ndarray, crash: np.ndarray
     ) -> StepResult:
-        t, b = self.track, self._buf
-        terms = np.empty((self.N, len(rewards.TERMS)))
-        reward = np.empty(self.N)
+        """Checkpoints, finish and reward terms, then crashes and the episode flags."""
+        wb, veh, t, b = self.world, self.world.vehicles, self.world.track, self.world._buf
+        terms = np.empty((wb.N, len(rewards.TERMS)))
+        reward = np.empty(wb.N)
+        constants = scoring.RewardConstants(
+            wb.V,
+            wb._partner_weights,
+            wb._weights,
+            wb.dt_s,
+            wb._smooth_rad,
+            wb._smooth_min_speed_mps,
+        )
         any_finished = scoring.score_step(
-            scoring.ScoreVehicles(self.s, racing, timed, lane_now, self.lane, crash, self.state),
-            scoring.ScoreMemory(self.last_gate, self.best_s, self.prev_steer, self.term_sums),
+            scoring.ScoreVehicles(veh.s, racing, timed, lane_now, veh.lane, crash, veh.state),
+            scoring.ScoreMemory(veh.last_gate, veh.best_s, veh.prev_steer, veh.term_sums),
             scoring.TrackGates(t.gate_s_m, t.finish_s_m),
-            scoring.RewardConstants(
-                self.V,
-                self._partner_weights,
-                self._weights,
-                self.dt_s,
-                self._smooth_rad,
-                self._smooth_min_speed_mps,
-            ),
+            constants,
             scoring.ScoreOut(b.scratch, b.own, b.other, b.finished, terms, reward),
         )
-        self._box_in_path.apply(racing, terms, reward)
+        wb._box_in_path.apply(racing, terms, reward)
         finished_now = b.finished.copy()
         if any_finished:
-            self._mark_finished(finished_now)
-        self._handle_crashes(crash)
-        done = np.empty(self.N, dtype=np.bool_)
-        truncated = np.empty(self.B, dtype=np.bool_)
-        over = np.empty(self.B, dtype=np.bool_)
-        scoring.episode_flags(
-            self.V,
-            self.status,
-            FINISHED,  # FINISHED or OUT
-            self._unwatched,
-            self.steps,
-            self._limit_steps,
-            done,
-            truncated,
-            over,
-        )
+            wb._mark_finished(finished_now)
+        wb.episodes.handle_crashes(crash)
+        done = np.empty(wb.N, dtype=np.bool_)
+        truncated = np.empty(wb.B, dtype=np.bool_)
+        over = np.empty(wb.B, dtype=np.bool_)
+        # done: status >= FINISHED (finished or out)
+        limits = (wb._unwatched, wb.steps, wb._limit_steps)
+        scoring.episode_flags(wb.V, veh.status, FINISHED, *limits, done, truncated, over)
         return StepResult.from_flat(
-            self.B,
-            self.V,
-            self.observation,
-            reward,
-            terms,
-            done,
-            crash,
-            finished_now,
-            truncated,
-            over,
+            wb.B, wb.V, wb.observation, reward, terms, done, crash, finished_now, truncated, over
         )

@@ -147,12 +147,12 @@ class BoxInPath:
         """Add the term to this step's `terms`, `reward` and the episode sums (if weighted)."""
         if not self.active:
             return
-        w = self.world
+        w, veh = self.world, self.world.vehicles
         if self._half is None:
             self._half = (0.5 * w.geometry._length, 0.5 * w.geometry._width)
         box_in_path_step(
-            w.V, w.s, w.d, racing, w.steps, self._half[0], self._half[1], self._table(),
+            w.V, veh.s, veh.d, racing, w.steps, self._half[0], self._half[1], self._table(),
             self._count, self.horizon_m, self.weight_dt, self.weight_potential, self._previous,
             _COLUMN,
-            terms, w.term_sums, reward,
+            terms, veh.term_sums, reward,
         )  # fmt: skip

@@ -18,8 +18,8 @@ import numpy as np
 
 if TYPE_CHECKING:
     from cosim.scenario.schema import ScenarioConfig
+    from cosim.scene.others import SumoCars
     from cosim.scene.track import Track
-    from cosim.sumo.sync import SumoCars
 
 
 def read_only(a: np.ndarray) -> np.ndarray:
@@ -50,6 +50,7 @@ class WorldSnapshot:
     status: np.ndarray  # (N,) int8 status codes (cosim.world.status)
     s_m: np.ndarray  # (N,) arc length on the track [m]
     d_m: np.ndarray  # (N,) lateral offset [m]
+    lane: np.ndarray  # (N,) assigned lane this episode (0 right, 1 left; [draws] may swap)
     world_of: np.ndarray  # (N,) the world of each row
     observation: np.ndarray  # (N, obs_dim) float32, the last step's observations
     rays_m: np.ndarray  # (N, R) ray distances [m]
@@ -86,16 +87,17 @@ def snapshot_of(w: Any) -> WorldSnapshot:
         range_m=w.range_m,
         ray_angles_rad=read_only(w.ray_angles_rad),
         track=w.track,
-        state=read_only(w.state),
-        status=read_only(w.status),
-        s_m=read_only(w.s),
-        d_m=read_only(w.d),
-        world_of=read_only(w.world_of),
+        state=read_only(w.vehicles.state),
+        status=read_only(w.vehicles.status),
+        s_m=read_only(w.vehicles.s),
+        d_m=read_only(w.vehicles.d),
+        lane=read_only(w.vehicles.lane),
+        world_of=read_only(w.vehicles.world_of),
         observation=read_only(w.observation),
         rays_m=read_only(w.rays_m),
-        crashes=read_only(w.crashes),
-        finish_step=read_only(w.finish_step),
-        term_sums=read_only(w.term_sums),
+        crashes=read_only(w.vehicles.crashes),
+        finish_step=read_only(w.vehicles.finish_step),
+        term_sums=read_only(w.vehicles.term_sums),
         steps=read_only(w.steps),
         obstacle_boxes=w.obstacle_boxes,
         obstacle_sd=w.obstacle_sd,

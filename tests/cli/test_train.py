@@ -72,6 +72,8 @@ def test_every_stage_runs_from_the_previous_weights(trained: Path) -> None:
         assert m["eval_scenario"] == shown and shown.startswith("scenarios/validation/")
         assert m["selection"]["layouts"] == "validation" and m["mode"] == "imitation_ppo"
         assert set(m["partners"]) == set(stage.partners)
+        i = [x.name for x in cfg.stages].index(stage.name)
+        assert m["start_from"] == (cfg.stages[i - 1].name if i else None)
         start = m["start_evaluation"]  # imitation only, on the same evaluation as the kept
         assert start["timesteps"] == 0 and start["laps"] == m["evaluation"]["laps"]
         for vehicle, source in stage.partners.items():  # the frozen partner: an earlier stage
@@ -164,4 +166,36 @@ def test_bad_curriculum_and_stage_are_refused(tmp_path, capfd) -> None:
     assert len(err) == 1 and "n_worlds" in err[0]
     assert main(["train", str(CURRICULUM), "--stage", "7", "--out", str(tmp_path / "o")]) == 2
     assert "--stage" in capfd.readouterr().err
+    later = tmp_path / "later.toml"  # a stage may start only from an earlier stage's weights
+    text = good.read_text().replace('name = "stage2"\n', 'name = "stage2"\nstart_from = "stage3"\n')
+    later.write_text(text)
+    assert main(["train", str(later), "--out", str(tmp_path / "o")]) == 2
+    err = capfd.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "start_from" in err[0] and "not an earlier stage" in err[0]
+    assert not (tmp_path / "o").exists()
+
+
+def test_a_stage_ppo_table_overrides_the_curriculum_ppo(tmp_path, capfd) -> None:
+    """`[[stages]] ppo = {...}`: that stage's PPO settings over [ppo]; unknown keys, values
+    out of range and the network's shape are refused with one line."""
+    good = tiny_curriculum(tmp_path / "cfg", stages=2)
+    table = "ppo = { critic_warmup_updates = 3, target_kl = 0.02 }"
+    text = good.read_text().replace('name = "stage2"\n', f'name = "stage2"\n{table}\n')
+    path = tmp_path / "stage_ppo.toml"
+    path.write_text(text)
+    cfg = load_curriculum(path)
+    s1, s2 = cfg.stages
+    assert cfg.ppo_for(s1) == cfg.ppo
+    assert cfg.ppo_for(s2).critic_warmup_updates == 3 and cfg.ppo_for(s2).target_kl == 0.02
+    assert cfg.ppo_for(s2).learning_rate == cfg.ppo.learning_rate
+    for bad, field in (
+        ("{ surprise = 1 }", "surprise"),
+        ("{ target_kl = -1.0 }", "target_kl"),
+        ('{ hidden = [8] }', "hidden"),
+    ):
+        text = good.read_text().replace('name = "stage2"\n', f'name = "stage2"\nppo = {bad}\n')
+        path.write_text(text)
+        assert main(["train", str(path), "--out", str(tmp_path / "o")]) == 2
+        err = capfd.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and "stages[1]].ppo" in err[0] and field in err[0], err
     assert not (tmp_path / "o").exists()

@@ -23,10 +23,10 @@ def _world_rollout(
     world = WorldBatch(load_scenario(STAGE4), n_worlds, agents=())
     try:
         obs = world.reset(seed)
-        out = [(world.state.copy(), obs.copy(), np.zeros((n_worlds, world.V)))]
+        out = [(world.vehicles.state.copy(), obs.copy(), np.zeros((n_worlds, world.V)))]
         for _ in range(n_steps):
             res = world.step()
-            out.append((world.state.copy(), res.observation.copy(), res.reward.copy()))
+            out.append((world.vehicles.state.copy(), res.observation.copy(), res.reward.copy()))
     finally:
         world.close()
     return out
@@ -65,10 +65,10 @@ def test_env_rollout_with_seeded_actions(closer) -> None:
     for _ in range(2):
         obs, _ = env.reset(seed=13)
         rng = np.random.default_rng(5)
-        rows = [(obs.copy(), env.world.state.copy())]
+        rows = [(obs.copy(), env.world.vehicles.state.copy())]
         for _ in range(N_STEPS):
             obs, r, term, trunc, _info = env.step(rng.uniform(-1, 1, 2))
-            rows.append((obs.copy(), env.world.state.copy(), np.array([r])))
+            rows.append((obs.copy(), env.world.vehicles.state.copy(), np.array([r])))
             if term or trunc:
                 break
         runs.append(rows)

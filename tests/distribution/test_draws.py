@@ -62,7 +62,7 @@ driver = "absent"
 def _snapshot(world: WorldBatch) -> list:
     out = []
     for w in range(world.B):
-        d = world.world_draws[w]
+        d = world.episodes.draws[w]
         kinds = tuple(type(world.drivers[g]).__name__ if g in world.drivers else "-"
                       for g in range(w * world.V, (w + 1) * world.V))  # fmt: skip
         out.append((d.present, kinds, d.v2v))
@@ -82,7 +82,7 @@ def test_seats_partners_and_channel_drawn_per_world(tmp_path, closer) -> None:
         assert present[0] and ks[0] == "-"  # the agent always races, driven by the caller
         for v in range(4):
             g = w * 4 + v
-            assert world.status[g] == (RACING if present[v] else OUT)
+            assert world.vehicles.status[g] == (RACING if present[v] else OUT)
             assert (world.sumo.vehicle_id(w, world.names[v]) in world.sumo._controlled) == present[
                 v
             ]
@@ -121,6 +121,7 @@ def test_v2v_latency_drawn_per_world_delays_delivery(tmp_path, closer) -> None:
         ("[draws]\nvehicles = [1, 5]\n", "[draws].vehicles"),
         ("[draws]\nvehicles = [3, 2]\n", "vehicles"),
         ("[draws]\nv2v_loss_prob = [0.0, 1.5]\n", "v2v_loss_prob"),
+        ("[draws]\nlane_swap_prob = 1.5\n", "lane_swap_prob"),
         ("[draws]\nsurprise = 1\n", "surprise"),
         ('[[draws.partners]]\ndriver = "human"\ndriver_options = { preset = "x" }\n', "partners"),
     ],
@@ -151,3 +152,57 @@ def test_a_frozen_checkpoint_partner_from_a_path(tmp_path, closer) -> None:
     world = closer(WorldBatch(cfg, 1, agents=("blue",)))
     world.reset(0)
     assert {type(world.drivers[g]).__name__ for g in (1, 2, 3)} == {"PolicyDriver"}
+
+
+TWO = (
+    NO_JITTER
+    + """
+[obstacles]
+mode = "none"
+[[vehicles]]
+name = "blue"
+lane = "right"
+[[vehicles]]
+name = "red"
+lane = "left"
+"""
+)
+
+
+def _lanes_now(world: WorldBatch) -> np.ndarray:
+    """(N,) the lane each vehicle's centre is in now."""
+    return world.track.lane_of(world.vehicles.s, world.vehicles.d)
+
+
+def test_lane_swap_moves_start_flag_and_paying_gates(tmp_path, closer) -> None:
+    """`lane_swap_prob`: a swapped world's cars start in, are told (lane flag), drive and are
+    paid for the other lane; the draw repeats with the seed."""
+    from cosim import rewards
+
+    cfg = load_scenario(write_scenario(tmp_path, STAGE4, TWO + "[draws]\nlane_swap_prob = 0.5\n"))
+    world = closer(WorldBatch(cfg, 16, agents=()))
+    world.reset(3)
+    swapped = np.array([world.episodes.draws[w].lanes_swapped for w in range(16)])
+    assert 3 <= swapped.sum() <= 13
+    expect = np.tile([0, 1], 16) ^ np.repeat(swapped, 2)
+    assert np.array_equal(world.vehicles.lane, expect)
+    assert np.array_equal(_lanes_now(world), expect)  # the start pose is on the drawn lane
+    flag = world.layout.own_dim  # index of the lane flag
+    assert np.array_equal(world.observation[:, flag], expect.astype(np.float32))
+    for _ in range(60):  # scripted drivers follow the lane they were given
+        world.step()
+    assert np.array_equal(_lanes_now(world), expect)
+    own, other = rewards.TERM_INDEX["checkpoint_own"], rewards.TERM_INDEX["checkpoint_other"]
+    sums = world.vehicles.term_sums
+    assert np.all(sums[:, own] > 0) and np.all(sums[:, other] == 0)
+    assert world.snapshot().lane.tolist() == expect.tolist()
+    world.reset(3)
+    assert [world.episodes.draws[w].lanes_swapped for w in range(16)] == swapped.tolist()
+
+
+@pytest.mark.parametrize(("prob", "swapped"), [(0.0, False), (1.0, True)])
+def test_lane_swap_never_and_always(tmp_path, closer, prob, swapped) -> None:
+    body = TWO + f"[draws]\nlane_swap_prob = {prob}\n"
+    world = closer(WorldBatch(load_scenario(write_scenario(tmp_path, STAGE4, body)), 2, agents=()))
+    world.reset(0)
+    assert world.vehicles.lane.tolist() == ([1, 0, 1, 0] if swapped else [0, 1, 0, 1])

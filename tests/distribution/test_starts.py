@@ -18,8 +18,8 @@ def _gaps(world: WorldBatch) -> list[tuple[int, float]]:
     """(leading lane, s of the right car - s of the left car) of every world."""
     out = []
     for w in range(world.B):
-        s = world.s[w * world.V : (w + 1) * world.V]
-        out.append((world.start_stagger[w][0], float(s[0] - s[1])))
+        s = world.vehicles.s[w * world.V : (w + 1) * world.V]
+        out.append((world.episodes.start_stagger[w][0], float(s[0] - s[1])))
     return out
 
 
@@ -32,7 +32,7 @@ def test_staggered_starts_vary_per_world_and_repeat_per_seed(tmp_path, closer) -
     first = _gaps(world)
     leads, gaps = set(), []
     for w, (lead, ds) in enumerate(first):
-        gap = world.start_stagger[w][1]
+        gap = world.episodes.start_stagger[w][1]
         assert gap == 0.0 or 5.0 <= gap <= 30.0
         if gap > 0:
             leads.add(lead)

@@ -64,9 +64,9 @@ def test_auto_reset_with_terminal_observation_and_episode(tmp_path, closer) -> N
         assert obs[w, 16] == 0.0
         assert not np.array_equal(obs[w], term)
         assert core.steps[w] == 0
-    assert np.all(core.episode == 2)
+    assert np.all(core.episodes.number == 2)
     # each world's old obstacles left SUMO with its old episode: still two boxes per world
-    assert len(core.sumo.bridge.obstacle_ids) == 2 * 4
+    assert len(core.sumo.bridge.vehicles.obstacle_ids) == 2 * 4
     obs, *_ = env.step(np.zeros((4, 2)))
     assert all(len(core.obstacle_boxes[w]) == 2 for w in range(4))
 
@@ -80,17 +80,17 @@ def test_worlds_are_independent(closer) -> None:
     def run(actions: np.ndarray) -> list[np.ndarray]:
         env.seed(7)
         env.reset()
-        states = [world.state.copy()]
+        states = [world.vehicles.state.copy()]
         for _ in range(40):
             env.step(actions)
-            states.append(world.state.copy())
+            states.append(world.vehicles.state.copy())
         return states
 
     zero = np.zeros((4, 2))
     base = run(zero)
-    layouts = [tuple((b.lane, b.s_m) for b in lay) for lay in world.layouts]
+    layouts = [tuple((b.lane, b.s_m) for b in lay) for lay in world.episodes.layouts]
     assert len(set(layouts)) > 1
-    starts = world.start_pose.reshape(4, 2, 3)[:, 0]  # blue's start pose in each world
+    starts = world.vehicles.start_pose.reshape(4, 2, 3)[:, 0]  # blue's start pose in each world
     assert len({tuple(p) for p in starts}) == 4
     push = zero.copy()
     push[2] = (0.0, 1.0)

@@ -52,7 +52,7 @@ def test_a_trainee_out_is_padding_until_its_world_resets(tmp_path, closer) -> No
         if red_done_at is None and done[1]:
             red_done_at = k
             assert "episode" in infos[1] and infos[1]["vehicle"] == "red"
-            assert world.status[1] == OUT and not done[0] and env.active[0]
+            assert world.vehicles.status[1] == OUT and not done[0] and env.active[0]
             assert not env.active[1] and np.all(obs[1] == 0.0)
             continue
         if red_done_at is not None and not done[0]:
@@ -61,7 +61,7 @@ def test_a_trainee_out_is_padding_until_its_world_resets(tmp_path, closer) -> No
         if done[0]:  # blue ends (a crash or the time limit): the world resets
             assert red_done_at is not None and done[1] and infos[1]["inactive"]
             assert "episode" in infos[0] and "episode" not in infos[1]
-            assert env.active.all() and world.status[0] not in (OUT, FINISHED)
+            assert env.active.all() and world.vehicles.status[0] not in (OUT, FINISHED)
             break
     else:
         pytest.fail("blue never ended its episode")

@@ -66,7 +66,7 @@ def test_boxes_are_placed_in_sumo_on_every_reset(tmp_path: Path, closer, kind: s
     placed = []
     for _ in range(20):
         world.step(np.zeros((1, 0, 2)))
-        for box in world.layouts[0]:
+        for box in world.episodes.layouts[0]:
             assert all(not (a - 1.0 <= box.s_m <= b + 1.0) for a, b in spans[box.lane])
             placed.append(box)
         world.reset_worlds([0])

@@ -74,40 +74,44 @@ def test_controlled_vehicle_is_where_we_put_it(bridge: SumoBridge) -> None:
     # centre poses along lane 0: straight, then on the curve (lane 0 is the outer lane)
     poses = [(20.0 + 1.2 * k, LANE0_Y + 0.02 * k, 0.01 * k) for k in range(25)]
     poses += [_curve_point(0.05 * k, R_CURVE + LANE_W / 2) for k in range(1, 26)]
-    bridge.add_controlled("av0", route_id="r", type_id="av", x=poses[0][0], y=poses[0][1],
+    bridge.vehicles.add_controlled("av0", route_id="r", type_id="av", x=poses[0][0], y=poses[0][1],
                           yaw=poses[0][2])  # fmt: skip
     for x, y, yaw in poses:
-        bridge.move_controlled(["av0"], [x], [y], [yaw])
+        bridge.vehicles.move_controlled(["av0"], [x], [y], [yaw])
         bridge.step()
         xf, yf = libsumo.vehicle.getPosition("av0")  # SUMO's front-bumper centre
         assert xf == pytest.approx(x + AV_LEN / 2 * math.cos(yaw), abs=0.01)
         assert yf == pytest.approx(y + AV_LEN / 2 * math.sin(yaw), abs=0.01)
         nav = libsumo.vehicle.getAngle("av0")
         assert abs((nav - (90.0 - math.degrees(yaw)) + 180.0) % 360.0 - 180.0) < 0.1
-        assert bridge.vehicle_pose("av0") == pytest.approx((x, y, yaw), abs=1e-3)
-    assert bridge.read_vehicles(exclude=frozenset(bridge.controlled_ids)).ids == ()
-    seen = bridge.read_vehicles()
+        assert bridge.vehicles.vehicle_pose("av0") == pytest.approx((x, y, yaw), abs=1e-3)
+    assert (
+        bridge.vehicles.read_vehicles(exclude=frozenset(bridge.vehicles.controlled_ids)).ids == ()
+    )
+    seen = bridge.vehicles.read_vehicles()
     assert seen.ids == ("av0",)
     assert (seen.x[0], seen.y[0], seen.yaw[0]) == pytest.approx(poses[-1], abs=1e-3)
     assert (seen.length_m[0], seen.width_m[0]) == (AV_LEN, AV_WID)
-    assert bridge.readded_count == 0
+    assert bridge.vehicles.readded_count == 0
 
 
 def test_controlled_vehicle_enters_only_after_next_step(bridge: SumoBridge) -> None:
-    bridge.add_controlled("av0", route_id="r", type_id="av", x=50.0, y=LANE0_Y, yaw=0.0)
-    assert bridge.read_vehicles().ids == ()
+    bridge.vehicles.add_controlled("av0", route_id="r", type_id="av", x=50.0, y=LANE0_Y, yaw=0.0)
+    assert bridge.vehicles.read_vehicles().ids == ()
     bridge.step()
-    assert bridge.read_vehicles().ids == ("av0",)
+    assert bridge.vehicles.read_vehicles().ids == ("av0",)
     # one-step lag: a move shows up only after the following step
-    bridge.move_controlled(["av0"], [52.0], [LANE0_Y], [0.0])
-    assert bridge.vehicle_pose("av0")[0] == pytest.approx(50.0)
+    bridge.vehicles.move_controlled(["av0"], [52.0], [LANE0_Y], [0.0])
+    assert bridge.vehicles.vehicle_pose("av0")[0] == pytest.approx(50.0)
     bridge.step()
-    assert bridge.vehicle_pose("av0")[0] == pytest.approx(52.0)
+    assert bridge.vehicles.vehicle_pose("av0")[0] == pytest.approx(52.0)
     # SUMO derives the speed from the displacement: 2 m in 0.1 s, above the 13.89 m/s limit
-    assert bridge.vehicle_speed("av0") == pytest.approx(20.0)
-    bridge.move_controlled(["av0"], [57.0], [LANE0_Y], [0.0])
+    assert bridge.vehicles.vehicle_speed("av0") == pytest.approx(20.0)
+    bridge.vehicles.move_controlled(["av0"], [57.0], [LANE0_Y], [0.0])
     bridge.step()
-    assert bridge.vehicle_speed("av0") == pytest.approx(30.0)  # capped at the type's max speed
+    assert bridge.vehicles.vehicle_speed("av0") == pytest.approx(
+        30.0
+    )  # capped at the type's max speed
 
 
 def test_traffic_brakes_behind_slow_controlled_vehicles(bridge: SumoBridge) -> None:
@@ -115,16 +119,16 @@ def test_traffic_brakes_behind_slow_controlled_vehicles(bridge: SumoBridge) -> N
     ids = ["avR", "avL"]
     ys = [LANE0_Y, -LANE0_Y]
     for vid, y in zip(ids, ys, strict=True):
-        bridge.add_controlled(vid, route_id="r", type_id="av", x=80.0, y=y, yaw=0.0)
-    bridge.add_traffic_vehicle("car", route_id="r", type_id="car", depart_pos_m=20.0,
+        bridge.vehicles.add_controlled(vid, route_id="r", type_id="av", x=80.0, y=y, yaw=0.0)
+    bridge.vehicles.add_traffic_vehicle("car", route_id="r", type_id="car", depart_pos_m=20.0,
                                depart_lane=0, depart_speed=13.0)  # fmt: skip
     speeds = []
     for k in range(250):
         x_av = 80.0 + 0.2 * k
-        bridge.move_controlled(ids, [x_av, x_av], ys, [0.0, 0.0])
+        bridge.vehicles.move_controlled(ids, [x_av, x_av], ys, [0.0, 0.0])
         bridge.step()
         assert libsumo.simulation.getCollidingVehiclesIDList() == ()
-        car = bridge.read_vehicles(exclude=frozenset(ids))
+        car = bridge.vehicles.read_vehicles(exclude=frozenset(ids))
         assert car.ids == ("car",)
         gap = (x_av - AV_LEN / 2) - (car.x[0] + CAR_LEN / 2)  # AV rear - car front
         assert gap > 0.5
@@ -135,21 +139,21 @@ def test_traffic_brakes_behind_slow_controlled_vehicles(bridge: SumoBridge) -> N
 
 @pytest.mark.parametrize("both_lanes", [False, True])
 def test_obstacle_stops_or_diverts_traffic(bridge: SumoBridge, both_lanes: bool) -> None:
-    ox, oy, oyaw = bridge.add_obstacle("obs", x=150.0, y=-1.0, yaw=0.3, length_m=4.0,
+    ox, oy, oyaw = bridge.vehicles.add_obstacle("obs", x=150.0, y=-1.0, yaw=0.3, length_m=4.0,
                                        width_m=2.0)  # fmt: skip
     assert (ox, oy, oyaw) == pytest.approx((150.0, LANE0_Y, 0.0), abs=0.02)
     if both_lanes:  # a second one on lane 1 leaves no way past
-        assert bridge.add_obstacle("obs1", x=150.0, y=2.0, yaw=0.0, length_m=4.0,
+        assert bridge.vehicles.add_obstacle("obs1", x=150.0, y=2.0, yaw=0.0, length_m=4.0,
                                    width_m=2.0)[1] == pytest.approx(-LANE0_Y)  # fmt: skip
-    bridge.add_traffic_vehicle("car", route_id="r", type_id="car", depart_pos_m=30.0,
+    bridge.vehicles.add_traffic_vehicle("car", route_id="r", type_id="car", depart_pos_m=30.0,
                                depart_lane=0, depart_speed=10.0)  # fmt: skip
     bridge.step()
-    assert bridge.vehicle_pose("obs") == pytest.approx((ox, oy, oyaw), abs=0.02)
+    assert bridge.vehicles.vehicle_pose("obs") == pytest.approx((ox, oy, oyaw), abs=0.02)
     lanes_when_level, speed_behind = set(), []
     for _ in range(250):
         bridge.step()
-        v = bridge.read_vehicles()
-        assert bridge.vehicle_pose("obs") == pytest.approx((ox, oy, oyaw), abs=1e-6)
+        v = bridge.vehicles.read_vehicles()
+        assert bridge.vehicles.vehicle_pose("obs") == pytest.approx((ox, oy, oyaw), abs=1e-6)
         if "car" not in v.ids:
             break
         i = v.ids.index("car")
@@ -171,32 +175,36 @@ def test_obstacle_on_curve_pose_matches_sumo(bridge: SumoBridge) -> None:
     asked = [_curve_point(th, R_CURVE + LANE_W / 2) for th in (0.3, 0.7, 1.1)]
     got = {}
     for j, (x, y, yaw) in enumerate(asked):
-        got[f"o{j}"] = bridge.add_obstacle(f"o{j}", x=x, y=y, yaw=yaw, length_m=5.0, width_m=2.0)
+        got[f"o{j}"] = bridge.vehicles.add_obstacle(
+            f"o{j}", x=x, y=y, yaw=yaw, length_m=5.0, width_m=2.0
+        )
         # snapped onto lane 0; the centre is the chord midpoint, L^2 / 8R = 6 cm inside
         assert got[f"o{j}"] == pytest.approx((x, y, yaw), abs=0.2)
     bridge.step()
-    assert bridge.obstacle_ids == frozenset(got)
+    assert bridge.vehicles.obstacle_ids == frozenset(got)
     for oid, pose in got.items():
-        sx, sy, syaw = bridge.vehicle_pose(oid)
+        sx, sy, syaw = bridge.vehicles.vehicle_pose(oid)
         assert math.hypot(sx - pose[0], sy - pose[1]) < 0.03
         assert abs(syaw - pose[2]) < math.radians(0.1)
 
 
 def test_obstacle_waiting_to_enter(bridge: SumoBridge) -> None:
     # a controlled car sits on the obstacle's spot, so SUMO cannot insert it yet
-    bridge.add_controlled("av0", route_id="r", type_id="av", x=120.0, y=LANE0_Y, yaw=0.0)
+    bridge.vehicles.add_controlled("av0", route_id="r", type_id="av", x=120.0, y=LANE0_Y, yaw=0.0)
     bridge.step()
-    pose = bridge.add_obstacle("obs", x=120.0, y=LANE0_Y, yaw=0.0, length_m=4.0, width_m=2.0)
-    bridge.move_controlled(["av0"], [120.0], [LANE0_Y], [0.0])
+    pose = bridge.vehicles.add_obstacle(
+        "obs", x=120.0, y=LANE0_Y, yaw=0.0, length_m=4.0, width_m=2.0
+    )
+    bridge.vehicles.move_controlled(["av0"], [120.0], [LANE0_Y], [0.0])
     bridge.step()
-    assert "obs" not in bridge.read_vehicles().ids
-    assert bridge.vehicle_pose("obs") == pose  # the prediction while it waits
-    bridge.move_controlled(["av0"], [200.0], [LANE0_Y], [0.0])
+    assert "obs" not in bridge.vehicles.read_vehicles().ids
+    assert bridge.vehicles.vehicle_pose("obs") == pose  # the prediction while it waits
+    bridge.vehicles.move_controlled(["av0"], [200.0], [LANE0_Y], [0.0])
     bridge.step()
-    bridge.move_controlled(["av0"], [200.0], [LANE0_Y], [0.0])
+    bridge.vehicles.move_controlled(["av0"], [200.0], [LANE0_Y], [0.0])
     bridge.step()
-    assert "obs" in bridge.read_vehicles().ids
-    assert bridge.vehicle_pose("obs") == pytest.approx(pose, abs=0.01)
+    assert "obs" in bridge.vehicles.read_vehicles().ids
+    assert bridge.vehicles.vehicle_pose("obs") == pytest.approx(pose, abs=0.01)
 
 
 def test_files_from_outside(net_file: Path, tmp_path: Path) -> None:
@@ -207,10 +215,10 @@ def test_files_from_outside(net_file: Path, tmp_path: Path) -> None:
         with pytest.raises(SimulationError, match="already defined"):
             b.add_vehicle_type("bus", length_m=10.0, width_m=2.5, max_speed_mps=10.0)
         b.add_route("r", ["e0", "e1"])
-        b.add_traffic_vehicle("b0", route_id="r", type_id="bus", depart_pos_m=50.0)
+        b.vehicles.add_traffic_vehicle("b0", route_id="r", type_id="bus", depart_pos_m=50.0)
         for _ in range(5):
             b.step()
-        v = b.read_vehicles()
+        v = b.vehicles.read_vehicles()
         assert v.type_ids == ("bus",) and (v.length_m[0], v.width_m[0]) == (12.0, 2.5)
     text = fcd.read_text()
     assert "<fcd-export" in text and 'id="b0"' in text
@@ -218,25 +226,27 @@ def test_files_from_outside(net_file: Path, tmp_path: Path) -> None:
 
 def test_controlled_vehicle_past_route_end_is_not_lost(bridge: SumoBridge) -> None:
     bridge.add_route("short", ["e0"])
-    bridge.add_controlled("av0", route_id="short", type_id="av", x=280.0, y=LANE0_Y, yaw=0.0)
+    bridge.vehicles.add_controlled(
+        "av0", route_id="short", type_id="av", x=280.0, y=LANE0_Y, yaw=0.0
+    )
     # moved along e0, onto e1 (not on its route) and off the end of the network
     path = [(280.0 + 2.0 * k, LANE0_Y, 0.0) for k in range(15)]
     path += [(352.0, 40.0 + 2.0 * k, math.pi / 2) for k in range(15)]
     for x, y, yaw in path:
-        bridge.move_controlled(["av0"], [x], [y], [yaw])
+        bridge.vehicles.move_controlled(["av0"], [x], [y], [yaw])
         bridge.step()
-        assert bridge.vehicle_pose("av0") == pytest.approx((x, y, yaw), abs=1e-3)
+        assert bridge.vehicles.vehicle_pose("av0") == pytest.approx((x, y, yaw), abs=1e-3)
     # not moved for a while, SUMO drives it to the end of its route and removes it
-    bridge.move_controlled(["av0"], [285.0], [LANE0_Y], [0.0])
+    bridge.vehicles.move_controlled(["av0"], [285.0], [LANE0_Y], [0.0])
     bridge.step()
     for _ in range(100):
         bridge.step()
-    assert "av0" not in bridge.read_vehicles().ids
-    bridge.move_controlled(["av0"], [100.0], [LANE0_Y], [0.0])
-    assert bridge.readded_count == 1
+    assert "av0" not in bridge.vehicles.read_vehicles().ids
+    bridge.vehicles.move_controlled(["av0"], [100.0], [LANE0_Y], [0.0])
+    assert bridge.vehicles.readded_count == 1
     bridge.step()
-    assert bridge.vehicle_pose("av0") == pytest.approx((100.0, LANE0_Y, 0.0), abs=1e-3)
-    assert bridge.controlled_ids == ("av0",)
+    assert bridge.vehicles.vehicle_pose("av0") == pytest.approx((100.0, LANE0_Y, 0.0), abs=1e-3)
+    assert bridge.vehicles.controlled_ids == ("av0",)
 
 
 def _traffic_run(b: SumoBridge) -> list[tuple[tuple[str, ...], np.ndarray]]:
@@ -246,9 +256,11 @@ def _traffic_run(b: SumoBridge) -> list[tuple[tuple[str, ...], np.ndarray]]:
     out = []
     for k in range(200):
         if k % 20 == 0:
-            b.add_traffic_vehicle(f"t{k}", route_id="r", type_id="noisy", depart_lane=k // 20 % 2)
+            b.vehicles.add_traffic_vehicle(
+                f"t{k}", route_id="r", type_id="noisy", depart_lane=k // 20 % 2
+            )
         b.step()
-        v = b.read_vehicles()
+        v = b.vehicles.read_vehicles()
         out.append((v.ids, np.stack([v.x, v.y, v.yaw, v.speed_mps])))
     return out
 
@@ -276,21 +288,23 @@ def test_car_follow_model_is_applied(bridge: SumoBridge) -> None:
     par = {"sigma": 0.0, "speedDev": 0.0, "accel": 2.0}
     bridge.add_vehicle_type("krauss", **common, params=par)
     bridge.add_vehicle_type("idm", **common, car_follow_model="IDM", params=par)
-    bridge.add_traffic_vehicle("k", route_id="r", type_id="krauss", depart_lane=0,
+    bridge.vehicles.add_traffic_vehicle("k", route_id="r", type_id="krauss", depart_lane=0,
                                depart_speed=0.0)  # fmt: skip
-    bridge.add_traffic_vehicle("i", route_id="r", type_id="idm", depart_lane=1, depart_speed=0.0)
+    bridge.vehicles.add_traffic_vehicle(
+        "i", route_id="r", type_id="idm", depart_lane=1, depart_speed=0.0
+    )
     for _ in range(31):
         bridge.step()
     # Krauss (sigma 0) accelerates at `accel` up to v_max: 2 m/s^2 * 3 s = 6 m/s
-    assert bridge.vehicle_speed("k") == pytest.approx(6.0, abs=0.25)
+    assert bridge.vehicles.vehicle_speed("k") == pytest.approx(6.0, abs=0.25)
     for _ in range(50):
         bridge.step()
     # ... and is at v_max = 13 m/s after 8 s; IDM follows dv/dt = a * (1 - (v / v0)^4)
-    assert bridge.vehicle_speed("k") == pytest.approx(13.0, abs=0.05)
+    assert bridge.vehicles.vehicle_speed("k") == pytest.approx(13.0, abs=0.05)
     v_idm = 0.0
     for _ in range(80):
         v_idm += 0.1 * 2.0 * (1.0 - (v_idm / 13.0) ** 4)
-    assert bridge.vehicle_speed("i") == pytest.approx(v_idm, abs=0.1)
+    assert bridge.vehicles.vehicle_speed("i") == pytest.approx(v_idm, abs=0.1)
     assert v_idm < 12.4
     with pytest.raises(SimulationError, match="car-following model"):
         bridge.add_vehicle_type("idm", **common, car_follow_model="Krauss")
@@ -299,53 +313,53 @@ def test_car_follow_model_is_applied(bridge: SumoBridge) -> None:
 
 
 def test_reset_keeps_types_and_routes(bridge: SumoBridge) -> None:
-    bridge.add_controlled("av0", route_id="r", type_id="av", x=50.0, y=LANE0_Y, yaw=0.0)
+    bridge.vehicles.add_controlled("av0", route_id="r", type_id="av", x=50.0, y=LANE0_Y, yaw=0.0)
     for _ in range(3):
         bridge.step()
     bridge.reset(2)
-    assert (bridge.step_count, bridge.seed, bridge.controlled_ids) == (0, 2, ())
-    assert bridge.read_vehicles().ids == ()
-    bridge.add_controlled("av0", route_id="r", type_id="av", x=70.0, y=LANE0_Y, yaw=0.0)
+    assert (bridge.step_count, bridge.seed, bridge.vehicles.controlled_ids) == (0, 2, ())
+    assert bridge.vehicles.read_vehicles().ids == ()
+    bridge.vehicles.add_controlled("av0", route_id="r", type_id="av", x=70.0, y=LANE0_Y, yaw=0.0)
     bridge.step()
-    assert bridge.vehicle_pose("av0") == pytest.approx((70.0, LANE0_Y, 0.0), abs=1e-3)
+    assert bridge.vehicles.vehicle_pose("av0") == pytest.approx((70.0, LANE0_Y, 0.0), abs=1e-3)
     assert bridge.time_s == pytest.approx(0.1)
-    bridge.remove("av0")
-    assert bridge.read_vehicles().ids == () and bridge.controlled_ids == ()
+    bridge.vehicles.remove("av0")
+    assert bridge.vehicles.read_vehicles().ids == () and bridge.vehicles.controlled_ids == ()
 
 
 def test_numpy_scalars_accepted(bridge: SumoBridge) -> None:
     f32, i64 = np.float32, np.int64
-    bridge.add_controlled("av0", route_id="r", type_id="av", x=f32(50.0), y=f32(LANE0_Y),
+    bridge.vehicles.add_controlled("av0", route_id="r", type_id="av", x=f32(50.0), y=f32(LANE0_Y),
                           yaw=f32(0.0))  # fmt: skip
-    bridge.move_controlled(["av0"], np.array([f32(52.0)]), np.array([LANE0_Y], np.float32),
+    bridge.vehicles.move_controlled(["av0"], np.array([f32(52.0)]), np.array([LANE0_Y], np.float32),
                            np.zeros(1, np.float32))  # fmt: skip
-    bridge.add_obstacle("obs", x=np.float64(200.0), y=f32(1.0), yaw=f32(0.0),
+    bridge.vehicles.add_obstacle("obs", x=np.float64(200.0), y=f32(1.0), yaw=f32(0.0),
                         length_m=f32(4.0), width_m=i64(2))  # fmt: skip
-    bridge.add_traffic_vehicle("t", route_id="r", type_id="car", depart_pos_m=f32(10.0),
+    bridge.vehicles.add_traffic_vehicle("t", route_id="r", type_id="car", depart_pos_m=f32(10.0),
                                depart_lane=i64(1), depart_speed=f32(5.0))  # fmt: skip
     bridge.step()
-    assert set(bridge.read_vehicles().ids) == {"av0", "obs", "t"}
-    assert bridge.vehicle_pose("av0")[0] == pytest.approx(52.0, abs=1e-3)
+    assert set(bridge.vehicles.read_vehicles().ids) == {"av0", "obs", "t"}
+    assert bridge.vehicles.vehicle_pose("av0")[0] == pytest.approx(52.0, abs=1e-3)
     bridge.reset(i64(3))
     assert bridge.seed == 3
 
 
 def test_bad_pose_and_unknown_vehicle_rejected(bridge: SumoBridge) -> None:
-    bridge.add_controlled("av0", route_id="r", type_id="av", x=50.0, y=LANE0_Y, yaw=0.0)
+    bridge.vehicles.add_controlled("av0", route_id="r", type_id="av", x=50.0, y=LANE0_Y, yaw=0.0)
     with pytest.raises(ValueError, match="av0"):
-        bridge.move_controlled(["av0"], [np.nan], [0.0], [0.0])
+        bridge.vehicles.move_controlled(["av0"], [np.nan], [0.0], [0.0])
     with pytest.raises(ValueError, match="shape"):
-        bridge.move_controlled(["av0"], [1.0, 2.0], [0.0], [0.0])
+        bridge.vehicles.move_controlled(["av0"], [1.0, 2.0], [0.0], [0.0])
     with pytest.raises(SimulationError, match="not controlled"):
-        bridge.move_controlled(["ghost"], [1.0], [0.0], [0.0])
+        bridge.vehicles.move_controlled(["ghost"], [1.0], [0.0], [0.0])
     with pytest.raises(SimulationError, match="already exists"):
-        bridge.add_controlled("av0", route_id="r", type_id="av", x=50.0, y=0.0, yaw=0.0)
+        bridge.vehicles.add_controlled("av0", route_id="r", type_id="av", x=50.0, y=0.0, yaw=0.0)
     with pytest.raises(SimulationError, match="unknown vehicle type"):
-        bridge.add_controlled("av1", route_id="r", type_id="nope", x=50.0, y=0.0, yaw=0.0)
+        bridge.vehicles.add_controlled("av1", route_id="r", type_id="nope", x=50.0, y=0.0, yaw=0.0)
     with pytest.raises(SimulationError, match="route 'bad'"):
         bridge.add_route("bad", ["e0", "nowhere"])
     with pytest.raises(SimulationError, match="ghost"):
-        bridge.vehicle_pose("ghost")
+        bridge.vehicles.vehicle_pose("ghost")
 
 
 # ---------------------------------------------------------------- start-up failures
@@ -409,12 +423,12 @@ def test_gui_path_runs_through_traci(net_file: Path, monkeypatch: pytest.MonkeyP
     with SumoBridge(net_file, seed=1, gui=True) as b:
         b.add_vehicle_type("av", length_m=AV_LEN, width_m=AV_WID, max_speed_mps=30.0)
         b.add_route("r", ["e0", "e1"])
-        b.add_controlled("av0", route_id="r", type_id="av", x=np.float32(40.0), y=LANE0_Y,
+        b.vehicles.add_controlled("av0", route_id="r", type_id="av", x=np.float32(40.0), y=LANE0_Y,
                          yaw=0.0)  # fmt: skip
         b.step()
-        assert b.vehicle_pose("av0") == pytest.approx((40.0, LANE0_Y, 0.0), abs=1e-3)
+        assert b.vehicles.vehicle_pose("av0") == pytest.approx((40.0, LANE0_Y, 0.0), abs=1e-3)
         b.reset(5)
-        assert b.read_vehicles().ids == ()
+        assert b.vehicles.read_vehicles().ids == ()
         with pytest.raises(SimulationError, match="one simulation per process"):
             SumoBridge(net_file, seed=1).start()
 

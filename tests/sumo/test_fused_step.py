@@ -38,10 +38,11 @@ def _many_avs(n: int) -> str:
 
 
 def _record(world: WorldBatch, res, out: list) -> None:
+    v = world.vehicles
     arrays = [res.observation, res.reward, res.terms, res.done, res.crash, res.finished_now,
-              res.truncated, res.over, world.state, world.s, world.d, world.hint,
-              world.rays_m, world.ray_hit, world.status, world.term_sums, world.crashes,
-              world.best_s, world.last_gate, world.prev_steer, world.finish_step,
+              res.truncated, res.over, v.state, v.s, v.d, v.hint,
+              world.rays_m, world.ray_hit, v.status, v.term_sums, v.crashes,
+              v.best_s, v.last_gate, v.prev_steer, v.finish_step,
               world.v2v.sent, world.v2v.delivered, world.geometry.sumo_cars.x]  # fmt: skip
     out.append([np.ascontiguousarray(a).tobytes() for a in arrays])
 

@@ -93,11 +93,12 @@ def test_sumo_drives_every_copy(three: ReplicatedNet) -> None:
                            params={"sigma": 0.0, "speedDev": 0.0})  # fmt: skip
         for k in range(3):
             b.add_route(f"r{k}", [three.edge_id(k, "ab"), three.edge_id(k, "bd")])
-            b.add_traffic_vehicle(f"c{k}", route_id=f"r{k}", type_id="car", depart_pos_m=150.0,
-                                  depart_speed=10.0)  # fmt: skip
+            b.vehicles.add_traffic_vehicle(
+                f"c{k}", route_id=f"r{k}", type_id="car", depart_pos_m=150.0, depart_speed=10.0
+            )
         for _ in range(100):
             b.step()
-        v = b.read_vehicles()
+        v = b.vehicles.read_vehicles()
         assert v.ids == ("c0", "c1", "c2")
         local_x = v.x - three.offsets[:, 0]
         # all three went through their copy's junction and up the curve, identically

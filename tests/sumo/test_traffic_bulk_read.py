@@ -9,11 +9,11 @@ import pytest
 from conftest import STAGE4, write_scenario
 
 from cosim.scenario.loader import load_scenario
+from cosim.scene.others import SumoCars
 from cosim.scene.rays import cast_rays
 from cosim.scene.rectangles import rectangle_corners
 from cosim.scene.shapes import KIND_CONTROLLED, KIND_OBSTACLE, KIND_SUMO, SceneGeometry
 from cosim.sumo.coords import front_bumper_to_centre, sumo_angle_deg_to_yaw
-from cosim.sumo.sync import SumoCars
 from cosim.vehicle import dynamics
 from cosim.vehicle.params import vehicle_params
 from cosim.world.batch import WorldBatch
@@ -69,7 +69,7 @@ def _reference_read(world: WorldBatch) -> tuple:
     on_net = raw[:, 0] > -1e9
     ids = [v for v, ok in zip(ids, on_net.tolist(), strict=True) if ok]
     raw = raw[on_net]
-    dims = np.array([bridge._type_dims[bridge._type_of(v)] for v in ids])
+    dims = np.array([bridge.vehicles._type_dims[bridge.vehicles._type_of(v)] for v in ids])
     yaw = sumo_angle_deg_to_yaw(raw[:, 2])
     cx, cy = front_bumper_to_centre(raw[:, 0], raw[:, 1], yaw, dims[:, 0])
     w = np.array(
@@ -122,7 +122,7 @@ def test_bulk_read_matches_the_per_car_path(tmp_path, closer, n_worlds) -> None:
         for a, b in zip(world.geometry._rects(), rects, strict=True):
             assert a.dtype == b.dtype and np.array_equal(a, b)
         corners, group, owner, _ = rects
-        st, racing = world.state, world.status == 0
+        st, racing = world.vehicles.state, world.vehicles.status == 0
         dist, hit = cast_rays(
             st[:, dynamics.X : dynamics.Y + 1], st[:, dynamics.YAW], world.ray_angles_rad,
             world.range_m, world.geometry.grid, world.geometry.grid.segments, corners, group,

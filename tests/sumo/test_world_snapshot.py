@@ -29,13 +29,16 @@ def test_snapshot_follows_the_world_and_cannot_write_it(world: WorldBatch) -> No
         world.step(np.full((2, 2, 2), [0.0, 0.8]))
     assert world.snapshot() is snap
     assert not np.array_equal(snap.state, before)  # a view: it shows the world now
-    for name in ("state", "status", "observation", "rays_m", "crashes", "term_sums", "steps"):
+    veh = world.vehicles
+    owners = {"state": veh, "status": veh, "crashes": veh, "term_sums": veh,
+              "observation": world, "rays_m": world, "steps": world}  # fmt: skip
+    for name, owner in owners.items():
         arr = getattr(snap, name)
-        assert np.shares_memory(arr, getattr(world, name))
+        assert np.shares_memory(arr, getattr(owner, name))
         with pytest.raises(ValueError, match="read-only"):
             arr.flat[0] = 0
-    np.testing.assert_array_equal(snap.s_m, world.s)
-    np.testing.assert_array_equal(snap.d_m, world.d)
+    np.testing.assert_array_equal(snap.s_m, world.vehicles.s)
+    np.testing.assert_array_equal(snap.d_m, world.vehicles.d)
     assert (snap.n_worlds, snap.n_vehicles, snap.names) == (2, 2, tuple(world.names))
     assert snap.obs_dim == world.layout.dim
     assert snap.time_s(1) == world.time_s(1)

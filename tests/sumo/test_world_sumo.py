@@ -52,9 +52,9 @@ def test_ray_reads_sumo_car_ahead(open_road, n_worlds, closer) -> None:
     world.reset(0)
     w = n_worlds - 1
     bridge = world.sumo.bridge
-    s_av = float(world.s[w])
+    s_av = float(world.vehicles.s[w])
     car = f"w{w}_car1"  # SUMO traffic of world w carries the prefix w{w}_
-    bridge.add_traffic_vehicle(
+    bridge.vehicles.add_traffic_vehicle(
         car, route_id=world.sumo.route_id(w), type_id=HUMAN_TYPE,
         depart_pos_m=s_av + 40.0 + world.params.length_m / 2, depart_lane=0, depart_speed=0.0,
     )  # fmt: skip
@@ -66,7 +66,7 @@ def test_ray_reads_sumo_car_ahead(open_road, n_worlds, closer) -> None:
         res = world.step(pilot.actions().reshape(n_worlds, 1, 2))
         assert np.all(res.crash == CRASH_NONE)
         cx, cy, yaw, length = _raw_centre(car, offset)
-        st = world.state[w * world.V]
+        st = world.vehicles.state[w * world.V]
         expect = _ray_to_rear(st[:2], st[dynamics.YAW], (cx, cy), yaw, length)
         assert 0.0 < expect < world.range_m
         assert world.rays_m[w * world.V, AHEAD] == pytest.approx(expect, abs=0.05), k
@@ -74,15 +74,15 @@ def test_ray_reads_sumo_car_ahead(open_road, n_worlds, closer) -> None:
         if n_worlds == 2:  # world 0 has an empty road ahead on the straight
             assert world.rays_m[0, AHEAD] == world.range_m
     assert checked == 60
-    assert world.state[w * world.V, dynamics.VX] > 2.0  # the AV drove
+    assert world.vehicles.state[w * world.V, dynamics.VX] > 2.0  # the AV drove
 
 
 def test_sumo_car_of_world_1_is_seen_whatever_its_id(open_road, closer) -> None:
     world = closer(WorldBatch(open_road, 2, agents=("blue",)))
     world.reset(0)
-    world.sumo.bridge.add_traffic_vehicle(
+    world.sumo.bridge.vehicles.add_traffic_vehicle(
         "car1", route_id=world.sumo.route_id(1), type_id=HUMAN_TYPE,
-        depart_pos_m=float(world.s[1]) + 40.0, depart_lane=0, depart_speed=0.0,
+        depart_pos_m=float(world.vehicles.s[1]) + 40.0, depart_lane=0, depart_speed=0.0,
     )  # fmt: skip
     world.step(np.zeros((2, 1, 2)))
     assert world.rays_m[1 * world.V, AHEAD] < world.range_m
@@ -99,8 +99,8 @@ def test_sumo_reports_the_av_where_the_world_put_it(open_road, closer) -> None:
     worst = 0.0
     for _ in range(400):
         world.step(pilot.actions().reshape(1, 1, 2))
-        x, y, yaw = world.state[0, :3]
-        bx, by, byaw = world.sumo.bridge.vehicle_pose("w0_blue")
+        x, y, yaw = world.vehicles.state[0, :3]
+        bx, by, byaw = world.sumo.bridge.vehicles.vehicle_pose("w0_blue")
         worst = max(worst, math.hypot(bx - x, by - y))
         assert math.hypot(bx - x, by - y) < 0.01
         assert abs(math.remainder(byaw - yaw, 2 * math.pi)) < 1e-3
@@ -113,7 +113,7 @@ def test_sumo_reports_the_av_where_the_world_put_it(open_road, closer) -> None:
         )
         nav = libsumo.vehicle.getAngle("w0_blue")
         assert abs(math.remainder(math.radians(90.0 - nav) - yaw, 2 * math.pi)) < 1e-3
-    assert world.s[0] > 200.0  # through the first curves
+    assert world.vehicles.s[0] > 200.0  # through the first curves
 
 
 def test_sumo_car_brakes_behind_a_slow_av(tmp_path, closer) -> None:
@@ -125,24 +125,24 @@ def test_sumo_car_brakes_behind_a_slow_av(tmp_path, closer) -> None:
                               agents=("blue",)))  # fmt: skip
     world.reset(0)
     bridge = world.sumo.bridge
-    bridge.add_traffic_vehicle(
+    bridge.vehicles.add_traffic_vehicle(
         "car1", route_id=world.sumo.route_id(0), type_id=HUMAN_TYPE,
         depart_pos_m=10.0, depart_lane=0, depart_speed="max",
     )  # fmt: skip
     libsumo.vehicle.setLaneChangeMode("car1", 0)  # stay behind: no overtaking in lane 1
     speeds, gaps = [], []
     for _ in range(250):
-        v_av = float(world.state[0, dynamics.VX])
+        v_av = float(world.vehicles.state[0, dynamics.VX])
         res = world.step(np.array([[[0.0, np.clip(0.5 * (2.0 - v_av), -1, 1)]]]))
         assert res.crash[0, 0] == CRASH_NONE
         cx, _cy, _yaw, length = _raw_centre("car1", np.zeros(2))
         front = cx + 0.5 * length
-        av_rear = world.state[0, dynamics.X] - 0.5 * world.params.length_m
-        speeds.append(bridge.vehicle_speed("car1"))
+        av_rear = world.vehicles.state[0, dynamics.X] - 0.5 * world.params.length_m
+        speeds.append(bridge.vehicles.vehicle_speed("car1"))
         gaps.append(av_rear - front)
     assert max(speeds[:20]) > 8.0  # it came in fast
     assert min(gaps) > 0.5
-    assert speeds[-1] == pytest.approx(world.state[0, dynamics.VX], abs=0.7)
+    assert speeds[-1] == pytest.approx(world.vehicles.state[0, dynamics.VX], abs=0.7)
     assert speeds[-1] < 3.0
 
 
@@ -157,7 +157,7 @@ def test_obstacles_rays_and_sumo_agree(tmp_path, closer) -> None:
     world.reset(0)
     planned = [b.copy() for b in world.obstacle_boxes]
     world.step(np.zeros((2, 1, 2)))
-    ids = sorted(world.sumo.bridge.obstacle_ids, key=lambda i: int(i.split("obs")[1]))
+    ids = sorted(world.sumo.bridge.vehicles.obstacle_ids, key=lambda i: int(i.split("obs")[1]))
     assert len(ids) == 8
     for w in range(2):
         boxes = world.obstacle_boxes[w]
@@ -180,7 +180,7 @@ def test_obstacles_rays_and_sumo_agree(tmp_path, closer) -> None:
             assert abs(across) < 0.05 and abs(along) <= 1.5
         # blue at s = 5 m faces the box at s = 40 m: centre to rear face 40 - 1 - 5 m
         cx, cy, yaw, length = _raw_centre(ids[4 * w], world.sumo.offsets[w])
-        st = world.state[w * world.V]
+        st = world.vehicles.state[w * world.V]
         expect = _ray_to_rear(st[:2], st[dynamics.YAW], (cx, cy), yaw, length)
         assert expect == pytest.approx(34.0, abs=0.05)
         assert world.rays_m[w * world.V, AHEAD] == pytest.approx(expect, abs=0.05)

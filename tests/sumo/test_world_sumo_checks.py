@@ -22,7 +22,7 @@ def world(closer) -> WorldBatch:
 
 def test_an_obstacle_removed_behind_the_bridge_is_named(world) -> None:
     lost = world.sumo._obstacles[0][0]
-    world.sumo.bridge.remove(lost)  # as another TraCI client could
+    world.sumo.bridge.vehicles.remove(lost)  # as another TraCI client could
     with pytest.raises(SimulationError, match=rf"SUMO lost obstacle\(s\) \['{lost}'\] of world 0"):
         for _ in range(3):
             world.step()
@@ -52,7 +52,7 @@ def test_an_obstacle_removed_among_traffic_is_found_within_the_check_period(
     for _ in range(3):
         w.step()
     assert len(w.geometry.sumo_cars.ids) == 1  # the traffic car: the count alone says nothing
-    w.sumo.bridge.remove(w.sumo._obstacles[0][1])
+    w.sumo.bridge.vehicles.remove(w.sumo._obstacles[0][1])
     with pytest.raises(SimulationError, match="SUMO lost obstacle"):
         for _ in range(_CHECK_EVERY + 1):
             w.step()
@@ -69,11 +69,11 @@ def test_an_obstacle_waiting_for_its_spot_is_not_lost(world) -> None:
     # start) waits in SUMO's pending list; it is ours, not lost, and enters once free
     from cosim.vehicle import dynamics
 
-    st = world.state[0]
+    st = world.vehicles.state[0]
     x, y = float(st[dynamics.X]), float(st[dynamics.Y])
     boxes = world.obstacle_boxes[0].copy()
     boxes[0, :3] = (x, y, float(st[dynamics.YAW]))
     oid = world.sumo.set_obstacles(0, boxes)[0]
     world.sumo.step()
-    assert oid in world.sumo.bridge.pending_ids()
+    assert oid in world.sumo.bridge.vehicles.pending_ids()
     world.sumo.check_obstacles()  # no error

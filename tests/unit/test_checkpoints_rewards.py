@@ -115,18 +115,18 @@ def test_world_gates_in_the_other_lane_are_charged(tmp_path, closer) -> None:
         other += res.terms[0, 0, TERM_INDEX["checkpoint_other"]]
         assert res.crash[0, 0] == CRASH_NONE
     gates = world.track.gate_s_m
-    n_gates = int(np.sum((gates > world.track.start_s_m) & (gates <= world.best_s[0])))
+    n_gates = int(np.sum((gates > world.track.start_s_m) & (gates <= world.vehicles.best_s[0])))
     assert n_gates > 30
     assert own + other / -2.0 == n_gates
     assert other / -2.0 >= n_gates - 4  # after the lane change every gate is the other lane's
-    assert world.d[0] > 0.0  # in the left lane
+    assert world.vehicles.d[0] > 0.0  # in the left lane
 
 
 def test_world_crash_restart_does_not_pay_gates_again(tmp_path, closer) -> None:
     body = "[obstacles]\nmode = 'none'\n[rewards]\nprogress_per_m = 1.0\n"
     world = closer(_world(tmp_path, body))
     world.reset(0)
-    s_start = float(world.s[0])
+    s_start = float(world.vehicles.s[0])
     pilot = LaneKeepingPilot(world, 0)
     pilot.reset()
     sums = np.zeros(len(TERMS))
@@ -141,23 +141,25 @@ def test_world_crash_restart_does_not_pay_gates_again(tmp_path, closer) -> None:
                 return
 
     drive(120)
-    best = float(world.best_s[0])
+    best = float(world.vehicles.best_s[0])
     assert best > 60.0
     drive(200, action=(1.0, 1.0))  # full left lock into the border
-    assert world.crashes[0].sum() == 1 and world.s[0] == pytest.approx(s_start, abs=1e-6)
+    veh = world.vehicles
+    assert veh.crashes[0].sum() == 1 and veh.s[0] == pytest.approx(s_start, abs=1e-6)
     paid = sums[TERM_INDEX["checkpoint_own"]]
     drive(60)  # back along the same stretch: nothing new to be paid yet
-    assert float(world.s[0]) < best
+    assert float(world.vehicles.s[0]) < best
     assert sums[TERM_INDEX["checkpoint_own"]] == paid
     drive(200)
     gates = world.track.gate_s_m
-    expected = int(np.sum((gates > s_start) & (gates <= world.best_s[0])))
+    expected = int(np.sum((gates > s_start) & (gates <= world.vehicles.best_s[0])))
     paid_all = sums[TERM_INDEX["checkpoint_own"]] + sums[TERM_INDEX["checkpoint_other"]] / -2
     assert paid_all == expected
     # progress shaping pays each metre once: best s minus the start
-    assert sums[TERM_INDEX["progress"]] == pytest.approx(world.best_s[0] - s_start, rel=1e-9)
+    progress = sums[TERM_INDEX["progress"]]
+    assert progress == pytest.approx(world.vehicles.best_s[0] - s_start, rel=1e-9)
     assert sums[TERM_INDEX["hit_border"]] == -10.0
-    assert np.allclose(sums, world.term_sums[0])
+    assert np.allclose(sums, world.vehicles.term_sums[0])
 
 
 def test_world_finish_detection(tmp_path, closer) -> None:
@@ -167,18 +169,18 @@ def test_world_finish_detection(tmp_path, closer) -> None:
     pilot.reset()
     finish = world.track.finish_s_m
     for _ in range(1500):
-        prev_s = float(world.s[0])
+        prev_s = float(world.vehicles.s[0])
         res = world.step(pilot.actions().reshape(1, 1, 2))
         if res.finished_now[0, 0]:
             break
         assert res.terms[0, 0, TERM_INDEX["finish"]] == 0.0
-    assert prev_s < finish <= world.s[0]
+    assert prev_s < finish <= world.vehicles.s[0]
     assert res.terms[0, 0, TERM_INDEX["finish"]] == 42.0
     assert res.done[0, 0] and res.over[0] and not res.truncated[0]
-    assert world.status[0] == FINISHED
-    assert world.finish_step[0] == world.steps[0]
-    assert "w0_blue" not in world.sumo.bridge.controlled_ids  # out of SUMO once finished
-    assert world.term_sums[0, TERM_INDEX["time"]] == pytest.approx(-0.1 * world.steps[0])
+    assert world.vehicles.status[0] == FINISHED
+    assert world.vehicles.finish_step[0] == world.steps[0]
+    assert "w0_blue" not in world.sumo.bridge.vehicles.controlled_ids  # out of SUMO once finished
+    assert world.vehicles.term_sums[0, TERM_INDEX["time"]] == pytest.approx(-0.1 * world.steps[0])
 
 
 def test_world_time_weight_from_the_scenario(tmp_path, closer) -> None:

@@ -10,18 +10,8 @@ import pytest
 
 from cosim.vehicle import dynamics as dyn
 from cosim.vehicle import kernels
-from cosim.vehicle.dynamics import (
-    STATE_DIM,
-    STEER,
-    VX,
-    VY,
-    YAW,
-    YAW_RATE,
-    TyreParams,
-    VehicleParams,
-    X,
-    Y,
-)
+from cosim.vehicle.dynamics import TyreParams, VehicleParams
+from cosim.vehicle.state import STATE_DIM, STEER, VX, VY, YAW, YAW_RATE, X, Y
 
 G = dyn.G_MPS2
 P = VehicleParams()

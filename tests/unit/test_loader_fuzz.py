@@ -28,6 +28,7 @@ from hypothesis import HealthCheck, given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
 from agents.cli import main  # noqa: E402
+from cosim.scenario.files import toml_value  # noqa: E402
 from cosim.scenario.schema import ScenarioConfig  # noqa: E402
 
 EXAMPLE_LIMIT_S = 5.0  # what one example may take, at most (on a loaded 2-core machine)
@@ -108,28 +109,6 @@ def table_for(cls: type, depth: int = 0) -> st.SearchStrategy:
 
 
 # -- TOML out --------------------------------------------------------------------------
-def toml_value(v: Any) -> str:
-    """Any value as TOML (inline tables and arrays nest to any depth)."""
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, int):
-        return str(v)
-    if isinstance(v, float):
-        if math.isnan(v):
-            return "nan"
-        if math.isinf(v):
-            return "inf" if v > 0 else "-inf"
-        text = repr(v)
-        return text if any(c in text for c in ".en") else text + ".0"
-    if isinstance(v, str):
-        return json.dumps(v)  # a TOML basic string (surrogates make it invalid: refused)
-    if isinstance(v, list):
-        return "[" + ", ".join(toml_value(x) for x in v) + "]"
-    if isinstance(v, dict):
-        return "{" + ", ".join(f"{json.dumps(k)} = {toml_value(x)}" for k, x in v.items()) + "}"
-    raise TypeError(type(v))
-
-
 def toml_doc(tree: dict[str, Any]) -> str:
     return "".join(f"{json.dumps(k)} = {toml_value(v)}\n" for k, v in tree.items())
 

@@ -185,14 +185,14 @@ def test_world_partner_block_is_the_partners_message(closer) -> None:
             continue
         for ego, other in ((0, 1), (1, 0)):
             assert np.array_equal(obs[ego, 18:35], obs[other, :17])
-            x, y, yaw = world.state[ego, :3]
-            dx, dy = world.state[other, :2] - (x, y)
+            x, y, yaw = world.vehicles.state[ego, :3]
+            dx, dy = world.vehicles.state[other, :2] - (x, y)
             fwd = (math.cos(yaw) * dx + math.sin(yaw) * dy) / POSITION_SCALE_M
             left = (-math.sin(yaw) * dx + math.cos(yaw) * dy) / POSITION_SCALE_M
             assert obs[ego, 35] == pytest.approx(fwd, abs=1e-6)
             assert obs[ego, 36] == pytest.approx(left, abs=1e-6)
         assert obs[0, 17] == 0.0 and obs[1, 17] == 1.0
-        speed = np.hypot(world.state[:, dynamics.VX], world.state[:, dynamics.VY])
+        speed = np.hypot(world.vehicles.state[:, dynamics.VX], world.vehicles.state[:, dynamics.VY])
         assert np.allclose(obs[:, 16], speed / world.params.top_speed_mps, atol=1e-6)
         assert np.allclose(obs[:, :16], world.rays_m / world.range_m, atol=1e-6)
     # red drives in the left lane beside blue: to blue's left
