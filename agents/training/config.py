@@ -129,6 +129,14 @@ class StageConfig:
         "one), e.g. blue's stage 4 from blue's stage 1 rather than red's stage 3",
         pattern=r"[a-z][a-z0-9_]{0,31}",
     )
+    start_log_std: float | None = spec(
+        None,
+        doc="log std of the Gaussian policy at this stage's start (default: the std the "
+        "starting weights carry): fine-tuning beside another car wants less action noise "
+        "than learning from nothing",
+        ge=-5,
+        le=1,
+    )
     ppo_steps: int = spec(1_000_000, doc="PPO step budget (trainee steps)", ge=0)
     min_ppo_steps: int = spec(100_000, doc="PPO steps before promotion may stop the stage", ge=0)
     eval_every_steps: int = spec(100_000, doc="PPO steps between evaluations", ge=1)

@@ -36,6 +36,7 @@ from agents.training.model import (
     import_weights,
     input_rows,
     make_model,
+    set_log_std,
     silence_inputs,
 )
 from agents.training.stage_eval import EVAL_SEED_OFFSET, StageEvaluation
@@ -217,6 +218,8 @@ class CurriculumRunner:
         if init is not None:
             layout = observation_layout(load_scenario(stage.scenario))
             import_weights(model, silence_inputs(init, input_rows(layout, stage.silent_inputs)))
+        if stage.start_log_std is not None:
+            set_log_std(model, stage.start_log_std)
         if self.cfg.uses_imitation:
             if not self.resume:  # a fresh stage: forget any earlier imitation in this folder
                 for f in (dagger_file, sdir / IMITATION_CSV, sdir / IMITATION_EPISODES_CSV):
@@ -343,6 +346,7 @@ class CurriculumRunner:
             "trainees": list(stage.learners),  # every one's samples trained the policy
             "partners": {k: relative_path(v, sdir) for k, v in partners.items()},
             "start_from": self._start_stage(stage),  # whose weights the stage began with
+            "start_log_std": stage.start_log_std,  # None: the starting weights' own
             "selection_min_own_lane_share": stage.min_own_lane_share,
             "seed": self.cfg.seed,
             "steps": {

@@ -221,6 +221,12 @@ def import_weights(model: PPO, weights: PolicyWeights) -> None:
         pol.log_std.copy_(torch.as_tensor(weights.log_std))
 
 
+def set_log_std(model: PPO, log_std: float) -> None:
+    """Set every action dimension's log std of the Gaussian policy to `log_std`."""
+    with torch.no_grad():
+        model.policy.log_std.fill_(float(log_std))
+
+
 def silence_inputs(weights: PolicyWeights, rows: Sequence[int]) -> PolicyWeights:
     """`weights` with the first-layer weights of observation entries `rows` set to 0 in the
     actor and the critic: those inputs then change nothing until PPO learns to use them."""
