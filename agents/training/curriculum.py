@@ -73,7 +73,6 @@ def _shown(path: Path | str) -> str:
 class StageOutcome:
     """How a stage ended."""
 
-    weights: PolicyWeights | None
     interrupted: bool
 
 
@@ -110,27 +109,25 @@ class CurriculumRunner:
     def run(self) -> bool:
         """Train the stages; False if interrupted (state saved for --resume)."""
         self.out.mkdir(parents=True, exist_ok=True)
-        weights: PolicyWeights | None = None
-        if self.first_stage > 1:
-            prev = self.cfg.stages[self.first_stage - 2]
-            weights = load_policy(self.stage_dir(prev) / "policy.npz")
         with Evaluator() as evaluator:
             for i, stage in enumerate(self.cfg.stages, start=1):
                 if i < self.first_stage:
                     continue
-                if stage.start_from is not None:  # not the previous stage's weights
-                    source = self.cfg.stage(stage.start_from)
-                    weights = load_policy(self.stage_dir(source) / "policy.npz")
                 done = self.stage_dir(stage) / "manifest.json"
                 if self.resume and done.exists() and json.loads(done.read_text()).get("complete"):
                     self.log(f"{stage.name}: already complete, skipped")
-                    weights = load_policy(self.stage_dir(stage) / "policy.npz")
                     continue
-                outcome = self._run_stage(i, stage, weights, evaluator)
+                outcome = self._run_stage(i, stage, self._start_weights(stage), evaluator)
                 if outcome.interrupted:
                     return False
-                weights = outcome.weights
         return True
+
+    def _start_weights(self, stage: StageConfig) -> PolicyWeights | None:
+        """The kept weights (policy.npz) of the stage `stage` starts from; None: nothing."""
+        source = self._start_stage(stage)
+        if source is None:
+            return None
+        return load_policy(self.stage_dir(self.cfg.stage(source)) / "policy.npz")
 
     def _start_stage(self, stage: StageConfig) -> str | None:
         """The stage whose weights `stage` starts from (None: the first, from nothing)."""
@@ -163,7 +160,7 @@ class CurriculumRunner:
         env = BatchedVecEnv(train_cfg, self.cfg.n_worlds, stage.learners, seed=seed)
         state = self._load_state(sdir)
         ppo = self.cfg.ppo_for(stage)
-        outcome = StageOutcome(None, True)
+        outcome = StageOutcome(True)
         try:
             model = self._warm_start(stage, env, sdir, seed, init, state)
             if model is not None:
@@ -191,7 +188,7 @@ class CurriculumRunner:
         if outcome.interrupted:
             return outcome
         self._write_manifest(stage, sdir, partners, state, model)
-        return StageOutcome(load_policy(sdir / "policy.npz"), False)
+        return StageOutcome(False)
 
     def _warm_start(
         self,
@@ -271,7 +268,7 @@ class CurriculumRunner:
         if self.should_stop():
             save_atomic(model, sdir / "checkpoint.zip")
             self.log(f"{stage.name}: stopped at {model.num_timesteps} PPO steps; saved")
-            return StageOutcome(None, True)
+            return StageOutcome(True)
         remaining = 0 if promoted else max(0, stage.ppo_steps - model.num_timesteps)
         bar = tqdm(
             total=stage.ppo_steps,
@@ -302,17 +299,17 @@ class CurriculumRunner:
             self.log(
                 f"{stage.name}: interrupted at {model.num_timesteps} steps; saved, use --resume"
             )
-            return StageOutcome(None, True)
+            return StageOutcome(True)
         promoted = promoted or cb.promoted
         if not promoted and state.get("last_eval_steps") != model.num_timesteps:
             evaluate(model.num_timesteps)
             if self.should_stop():
                 save_atomic(model, sdir / "checkpoint.zip")
-                return StageOutcome(None, True)
+                return StageOutcome(True)
         save_atomic(model, sdir / "final.zip")
         shutil.copyfile(sdir / "best.npz", sdir / "policy.npz")
         state["promoted"] = promoted
-        return StageOutcome(None, False)
+        return StageOutcome(False)
 
     # -- state and manifests ---------------------------------------------------------------
     @staticmethod
