@@ -13,20 +13,23 @@ from cosim.scenario.loader import load_scenario
 from cosim.world.batch import WorldBatch
 from cosim.world.status import OUT, RACING
 
-FOUR = (
+TWO = (
     NO_JITTER
     + """
 [obstacles]
 mode = "none"
-[v2v]
-topology = "all"
 [[vehicles]]
 name = "blue"
 lane = "right"
 [[vehicles]]
 name = "red"
 lane = "left"
-[[vehicles]]
+"""
+)
+
+FOUR = (
+    TWO
+    + """[[vehicles]]
 name = "blue2"
 lane = "right"
 start_offset_m = 30.0
@@ -34,6 +37,8 @@ start_offset_m = 30.0
 name = "red2"
 lane = "left"
 start_offset_m = 30.0
+[v2v]
+topology = "all"
 """
 )
 
@@ -152,21 +157,6 @@ def test_a_frozen_checkpoint_partner_from_a_path(tmp_path, closer) -> None:
     world = closer(WorldBatch(cfg, 1, agents=("blue",)))
     world.reset(0)
     assert {type(world.drivers[g]).__name__ for g in (1, 2, 3)} == {"PolicyDriver"}
-
-
-TWO = (
-    NO_JITTER
-    + """
-[obstacles]
-mode = "none"
-[[vehicles]]
-name = "blue"
-lane = "right"
-[[vehicles]]
-name = "red"
-lane = "left"
-"""
-)
 
 
 def _lanes_now(world: WorldBatch) -> np.ndarray:
