@@ -226,10 +226,32 @@ def _check_stage_ppo(data: dict, s: StageConfig, ctx: Context, where: str, shown
         raise ConfigError(shown, f"{where}.{shape[0]}", "the network's shape is the curriculum's")
     base = data.get("ppo", {})
     ppo = build(PPOConfig, {**base, **s.ppo}, ctx, where)  # unknown keys and ranges, one line
-    if data.get("mode") == "pure_ppo" and ppo.anchor_coef != 0:
-        raise ConfigError(shown, f"{where}.anchor_coef", "must be 0 with mode = 'pure_ppo'")
-    if ppo.batch_size > ppo.n_steps * int(data.get("n_worlds", 16)):
-        raise ConfigError(shown, f"{where}.batch_size", "larger than the buffer (n_steps * worlds)")
+    _check_ppo(ppo, data.get("mode") == "pure_ppo", int(data.get("n_worlds", 16)), where, shown)
+
+
+def _check_ppo(ppo: PPOConfig, pure_ppo: bool, n_worlds: int, where: str, shown: str) -> None:
+    """PPO settings ([ppo] or a stage's): no anchor in pure-PPO mode, a minibatch that fits
+    the rollout buffer."""
+    if pure_ppo and ppo.anchor_coef != 0:
+        raise ConfigError(
+            shown,
+            f"{where}.anchor_coef",
+            "must be 0 with mode = 'pure_ppo' (no imitated policy to pull towards)",
+        )
+    if ppo.batch_size > ppo.n_steps * n_worlds:
+        raise ConfigError(
+            shown, f"{where}.batch_size", "larger than the buffer (n_steps * n_worlds)"
+        )
+
+
+def _check_earlier(source: str, names: list[str], i: int, field: str, shown: str) -> None:
+    """`source` (a stage named by stage `i`'s `field`) must be an earlier stage."""
+    if source not in names[:i]:
+        raise ConfigError(
+            shown,
+            f"[stages[{i}]].{field}",
+            f"{source!r} is not an earlier stage (earlier: {', '.join(names[:i]) or 'none'})",
+        )
 
 
 def load_curriculum(path: str | Path) -> CurriculumConfig:
@@ -240,38 +262,19 @@ def load_curriculum(path: str | Path) -> CurriculumConfig:
     data = read_toml(path, shown, "curriculum file")
     ctx = Context(shown, path.resolve().parent)
     cfg = build(CurriculumConfig, data, ctx)
-    if cfg.mode == "pure_ppo":
-        if "imitation" in data:
-            raise ConfigError(shown, "[imitation]", "not allowed with mode = 'pure_ppo'")
-        if cfg.ppo.anchor_coef != 0:
-            raise ConfigError(
-                shown,
-                "[ppo].anchor_coef",
-                "must be 0 with mode = 'pure_ppo' (no imitated policy to pull towards)",
-            )
+    if cfg.mode == "pure_ppo" and "imitation" in data:
+        raise ConfigError(shown, "[imitation]", "not allowed with mode = 'pure_ppo'")
+    _check_ppo(cfg.ppo, cfg.mode == "pure_ppo", cfg.n_worlds, "[ppo]", shown)
     names = [s.name for s in cfg.stages]
     for i, s in enumerate(cfg.stages):
         if names.count(s.name) > 1:
             raise ConfigError(shown, f"[stages[{i}]].name", f"duplicate stage name {s.name!r}")
         for vehicle, source in s.partners.items():
-            if source not in names[:i]:
-                raise ConfigError(
-                    shown,
-                    f"[stages[{i}]].partners.{vehicle}",
-                    f"{source!r} is not an earlier stage "
-                    f"(earlier: {', '.join(names[:i]) or 'none'})",
-                )
-        if s.start_from is not None and s.start_from not in names[:i]:
-            raise ConfigError(
-                shown,
-                f"[stages[{i}]].start_from",
-                f"{s.start_from!r} is not an earlier stage "
-                f"(earlier: {', '.join(names[:i]) or 'none'})",
-            )
+            _check_earlier(source, names, i, f"partners.{vehicle}", shown)
+        if s.start_from is not None:
+            _check_earlier(s.start_from, names, i, "start_from", shown)
         _check_stage_ppo(data, s, ctx, f"[stages[{i}]].ppo", shown)
         _check_trainees(cfg, s, f"[stages[{i}]]", shown)
         if s.min_ppo_steps > s.ppo_steps:
             raise ConfigError(shown, f"[stages[{i}]].min_ppo_steps", "exceeds ppo_steps")
-    if cfg.ppo.batch_size > cfg.ppo.n_steps * cfg.n_worlds:
-        raise ConfigError(shown, "[ppo].batch_size", "larger than the buffer (n_steps * n_worlds)")
     return replace(cfg, file=path.resolve())
