@@ -12,9 +12,17 @@ import math
 import numba
 import numpy as np
 
-from cosim.scene.arrays import F64, I64, as_array
-from cosim.scene.grid import SegmentGrid, grid_kernel_args
+from cosim.scene.arrays import F64, as_array
+from cosim.scene.grid import SegmentGrid
 from cosim.scene.ray_hits import _rect_circles
+from cosim.scene.rays import (
+    GridArrays,
+    Owners,
+    Rects,
+    checked_grid_arrays,
+    checked_owners,
+    checked_rects,
+)
 
 _INF = math.inf
 
@@ -62,42 +70,40 @@ def _segment_hits_rect(q: np.ndarray, seg: np.ndarray, px: np.ndarray, py: np.nd
     return not _separated_on(-(seg[3] - seg[1]), seg[2] - seg[0], q, px, py, 2)
 
 
-@numba.njit(cache=True)
-def _rects_overlap(a: np.ndarray, b: np.ndarray, px: np.ndarray, py: np.ndarray) -> bool:
-    """Separating-axis test of two rectangles (4, 2): True if they overlap or touch."""
+@numba.njit(cache=True, inline="always")
+def _edge_axis_separates(a: np.ndarray, b: np.ndarray, px: np.ndarray, py: np.ndarray) -> bool:
+    """True if one of rectangle a's two edge directions separates it from rectangle b (both
+    (4, 2)); px/py are (4,) scratch arrays (b's corners are written there)."""
     for k in range(4):
         px[k] = b[k, 0]
         py[k] = b[k, 1]
     for k in range(2):
         if _separated_on(a[k + 1, 0] - a[k, 0], a[k + 1, 1] - a[k, 1], a, px, py, 4):
-            return False
-    for k in range(4):
-        px[k] = a[k, 0]
-        py[k] = a[k, 1]
-    for k in range(2):
-        if _separated_on(b[k + 1, 0] - b[k, 0], b[k + 1, 1] - b[k, 1], b, px, py, 4):
-            return False
-    return True
+            return True
+    return False
+
+
+@numba.njit(cache=True)
+def _rects_overlap(a: np.ndarray, b: np.ndarray, px: np.ndarray, py: np.ndarray) -> bool:
+    """Separating-axis test of two rectangles (4, 2): True if they overlap or touch."""
+    return not (_edge_axis_separates(a, b, px, py) or _edge_axis_separates(b, a, px, py))
 
 
 @numba.njit(cache=True)
 def _collide_kernel(
     corners: np.ndarray,
     use_grid: bool,
-    params: np.ndarray,
-    cell_start: np.ndarray,
-    cell_items: np.ndarray,
-    segs: np.ndarray,
-    rect_corners: np.ndarray,
-    rect_group: np.ndarray,
-    rect_owner: np.ndarray,
-    veh_group: np.ndarray,
-    veh_owner: np.ndarray,
+    grid: GridArrays,
+    rects: Rects,
+    owners: Owners,
     out_static: np.ndarray,
     out_rect: np.ndarray,
 ) -> tuple[int, int]:
     """Fill out_static/out_rect; returns (0, -1) or (error code, index): 1 bad vehicle
     corners, 2 bad rectangle corners."""
+    params, cell_start, cell_items, segs = grid
+    rect_corners, rect_group, rect_owner = rects
+    veh_group, veh_owner = owners
     circles, bad = _rect_circles(rect_corners)
     if bad >= 0:
         return 2, bad
@@ -179,62 +185,28 @@ def check_collisions(
     corners = as_array("corners", corners, F64, (-1, 4, 2))
     n = corners.shape[0]
     segs = as_array("static_segments", static_segments, F64, (-1, 4))
-    rcorners = as_array("rect_corners", rect_corners, F64, (-1, 4, 2))
-    m = rcorners.shape[0]
-    rgroup = as_array("rect_group", rect_group, I64, (m,))
-    rowner = as_array("rect_owner", rect_owner, I64, (m,))
-    vgroup = as_array("veh_group", veh_group, I64, (n,))
-    vowner = as_array("veh_owner", veh_owner, I64, (n,))
-    params, cell_start, cell_items, use_grid = grid_kernel_args(grid, segs.shape[0])
+    rects = checked_rects(rect_corners, rect_group, rect_owner)
+    owners = checked_owners("veh", veh_group, veh_owner, n)
+    grid_arr, use_grid = checked_grid_arrays(grid, segs)
     hit_static = np.empty(n, dtype=np.bool_)
     hit_rect = np.empty(n, dtype=np.int64)
-    code, index = _collide_kernel(
-        corners,
-        use_grid,
-        params,
-        cell_start,
-        cell_items,
-        segs,
-        rcorners,
-        rgroup,
-        rowner,
-        vgroup,
-        vowner,
-        hit_static,
-        hit_rect,
-    )
+    code, index = _collide_kernel(corners, use_grid, grid_arr, rects, owners, hit_static, hit_rect)
     raise_collision_error(code, index)
     return hit_static, hit_rect
 
 
 def collide_into(
     corners: np.ndarray,
-    grid: SegmentGrid,
-    rect_corners: np.ndarray,
-    rect_group: np.ndarray,
-    rect_owner: np.ndarray,
-    veh_group: np.ndarray,
-    veh_owner: np.ndarray,
+    grid: GridArrays,
+    rects: Rects,
+    owners: Owners,
     out_static: np.ndarray,
     out_rect: np.ndarray,
 ) -> None:
     """`check_collisions` for the per-step hot loop: no shape or dtype checks (the caller
-    owns C-contiguous buffers); the grid's own segments are the static ones."""
-    code, index = _collide_kernel(
-        corners,
-        True,
-        grid.params,
-        grid.cell_start,
-        grid.cell_items,
-        grid.segments,
-        rect_corners,
-        rect_group,
-        rect_owner,
-        veh_group,
-        veh_owner,
-        out_static,
-        out_rect,
-    )
+    owns C-contiguous buffers); the grid's own segments (`grid_arrays`) are the static
+    ones."""
+    code, index = _collide_kernel(corners, True, grid, rects, owners, out_static, out_rect)
     raise_collision_error(code, index)
 
 

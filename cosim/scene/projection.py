@@ -153,48 +153,30 @@ def _project_kernel(
     pts: np.ndarray,
     hint: np.ndarray,
     window: int,
+    chain: bool,
     out_s: np.ndarray,
     out_d: np.ndarray,
     out_i: np.ndarray,
 ) -> None:
-    """Project each point; local search around hint[k] when hint is non-empty."""
+    """Project each point, searching the segments within ``window`` of its hint: hint[k]
+    (all segments when hint is empty) or, with ``chain``, the previous point's result
+    (all segments for the first point; hint is not read)."""
     n_seg = ref.shape[0] - 1
-    use_hint = hint.shape[0] > 0
+    local = hint.shape[0] > 0
     lmax = _max_seg(ref_s)
+    j = 0
     for k in range(pts.shape[0]):
         lo, hi, h = 0, n_seg - 1, 0
-        if use_hint:
-            h = min(max(hint[k], 0), n_seg - 1)
+        if chain:
+            local = k > 0
+        if local:
+            h = min(max(j if chain else hint[k], 0), n_seg - 1)
             lo = max(h - window, 0)
             hi = min(h + window, n_seg - 1)
         s, d, j = _project_one(ref, nrm, ref_s, pts[k, 0], pts[k, 1], lo, hi, h, lmax)
         out_s[k] = s
         out_d[k] = d
         out_i[k] = j
-
-
-@numba.njit(cache=True)
-def _project_seq_kernel(
-    ref: np.ndarray,
-    nrm: np.ndarray,
-    ref_s: np.ndarray,
-    pts: np.ndarray,
-    window: int,
-    out_s: np.ndarray,
-    out_d: np.ndarray,
-    out_i: np.ndarray,
-) -> None:
-    """Project a point chain in order, each searched around the previous result."""
-    n_seg = ref.shape[0] - 1
-    lo, hi, j = 0, n_seg - 1, 0
-    lmax = _max_seg(ref_s)
-    for k in range(pts.shape[0]):
-        s, d, j = _project_one(ref, nrm, ref_s, pts[k, 0], pts[k, 1], lo, hi, j, lmax)
-        out_s[k] = s
-        out_d[k] = d
-        out_i[k] = j
-        lo = max(j - window, 0)
-        hi = min(j + window, n_seg - 1)
 
 
 def _is_f64(a: object, shape: tuple[int, ...]) -> bool:
@@ -234,6 +216,21 @@ def _check_ref(
     return ref, ref_s, nrm
 
 
+def _projected(
+    refs: tuple[np.ndarray, np.ndarray, np.ndarray],
+    pts: np.ndarray,
+    hint: np.ndarray,
+    window: int,
+    chain: bool,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """`_project_kernel` on the arrays `_check_ref` returns, into new (s, d, segment) arrays."""
+    ref, ref_s, nrm = refs
+    n = pts.shape[0]
+    out_s, out_d, out_i = np.empty(n), np.empty(n), np.empty(n, dtype=np.int64)
+    _project_kernel(ref, nrm, ref_s, pts, hint, int(window), chain, out_s, out_d, out_i)
+    return out_s, out_d, out_i
+
+
 def project_points(
     ref: np.ndarray,
     ref_s: np.ndarray,
@@ -249,7 +246,7 @@ def project_points(
     ``window`` of each hint are searched (fast local search), else all. Beyond the ends s
     extrapolates (< 0 or > ref_s[-1]). Pass precomputed ``normals`` (``normals(ref)``) for speed.
     """
-    ref, ref_s, nrm = _check_ref(ref, ref_s, normals)
+    refs = _check_ref(ref, ref_s, normals)
     pts = np.ascontiguousarray(points, dtype=np.float64)
     if pts.ndim != 2 or pts.shape[1] != 2:
         raise ValueError(f"points must have shape (N, 2), got {pts.shape}")
@@ -262,11 +259,7 @@ def project_points(
             raise ValueError(f"hint must have shape ({n},), got {h.shape}")
     if window < 0:
         raise ValueError(f"window must be >= 0, got {window}")
-    out_s = np.empty(n)
-    out_d = np.empty(n)
-    out_i = np.empty(n, dtype=np.int64)
-    _project_kernel(ref, nrm, ref_s, pts, h, int(window), out_s, out_d, out_i)
-    return out_s, out_d, out_i
+    return _projected(refs, pts, h, window, False)
 
 
 def project_into(
@@ -282,7 +275,7 @@ def project_into(
 ) -> None:
     """`project_points` for the per-step hot loop: no checks (the caller owns C-contiguous
     float64 / int64 buffers of matching shapes); `hint` is updated through `out_i`."""
-    _project_kernel(ref, normals, ref_s, points, hint, window, out_s, out_d, out_i)
+    _project_kernel(ref, normals, ref_s, points, hint, window, False, out_s, out_d, out_i)
 
 
 def project_sequence(
@@ -298,13 +291,9 @@ def project_sequence(
     Same outputs as project_points; the first point is searched globally. Consecutive points
     must be less than ``window`` segments of ref apart.
     """
-    ref, ref_s, nrm = _check_ref(ref, ref_s, normals)
+    refs = _check_ref(ref, ref_s, normals)
     pts = check_poly(points, "points", min_points=1)
-    n = pts.shape[0]
-    out_s, out_d = np.empty(n), np.empty(n)
-    out_i = np.empty(n, dtype=np.int64)
-    _project_seq_kernel(ref, nrm, ref_s, pts, int(window), out_s, out_d, out_i)
-    return out_s, out_d, out_i
+    return _projected(refs, pts, np.empty(0, dtype=np.int64), window, True)
 
 
 def point_at(

@@ -10,6 +10,7 @@ normalising (``dist / range_m``) is the observation's job. See ``docs/sensors.md
 from __future__ import annotations
 
 import math
+from typing import TypeAlias
 
 import numba
 import numpy as np
@@ -36,6 +37,49 @@ DEFAULT_RAY_ANGLES_DEG = np.array(
 DEFAULT_RAY_ANGLES_DEG.flags.writeable = False
 
 
+# The kernels here and in `cosim.scene.collisions` take their arrays in these groups, as
+# plain tuples: numba's dispatcher types a plain tuple of arrays in C at about the cost of
+# its arrays, a namedtuple costs about 1 us more per argument and call.
+GridArrays: TypeAlias = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+"""A `SegmentGrid`'s arrays as the kernels read them: ``(params, cell_start, cell_items,
+segments)`` (see `grid_arrays`); with ``use_grid`` False only ``segments`` is read."""
+Rects: TypeAlias = tuple[np.ndarray, np.ndarray, np.ndarray]
+"""The rectangles rays and collisions see: ``(corners (M, 4, 2) [m], group (M,), owner
+(M,))``, group and owner int64."""
+Owners: TypeAlias = tuple[np.ndarray, np.ndarray]
+"""The querying vehicles' ``(group (N,), owner (N,))`` int64: vehicle i sees the rectangles
+of group ``group[i]`` whose owner differs from ``owner[i]``."""
+
+
+def grid_arrays(grid: SegmentGrid) -> GridArrays:
+    """The grid's arrays for the hot-loop wrappers (take them once, they never change)."""
+    return grid.params, grid.cell_start, grid.cell_items, grid.segments
+
+
+def checked_grid_arrays(grid: SegmentGrid | None, segs: np.ndarray) -> tuple[GridArrays, bool]:
+    """``(grid arrays, use_grid)`` over the checked static segments `segs`; `grid` None means
+    brute force. ValueError if the grid was built from other segments."""
+    params, cell_start, cell_items, use_grid = grid_kernel_args(grid, segs.shape[0])
+    return (params, cell_start, cell_items, segs), use_grid
+
+
+def checked_rects(corners: np.ndarray, group: np.ndarray, owner: np.ndarray) -> Rects:
+    """`Rects` as C-contiguous float64 / int64 arrays of matching shapes (else ValueError)."""
+    corners = as_array("rect_corners", corners, F64, (-1, 4, 2))
+    m = corners.shape[0]
+    return (
+        corners,
+        as_array("rect_group", group, I64, (m,)),
+        as_array("rect_owner", owner, I64, (m,)),
+    )
+
+
+def checked_owners(who: str, group: np.ndarray, owner: np.ndarray, n: int) -> Owners:
+    """`Owners` of n vehicles as C-contiguous int64 arrays (ValueError naming `who`_group or
+    `who`_owner)."""
+    return as_array(f"{who}_group", group, I64, (n,)), as_array(f"{who}_owner", owner, I64, (n,))
+
+
 @numba.njit(cache=True)
 def _cast_kernel(
     origins: np.ndarray,
@@ -43,20 +87,17 @@ def _cast_kernel(
     angles: np.ndarray,
     range_m: float,
     use_grid: bool,
-    params: np.ndarray,
-    cell_start: np.ndarray,
-    cell_items: np.ndarray,
-    segs: np.ndarray,
-    rect_corners: np.ndarray,
-    rect_group: np.ndarray,
-    rect_owner: np.ndarray,
-    origin_group: np.ndarray,
-    origin_owner: np.ndarray,
+    grid: GridArrays,
+    rects: Rects,
+    owners: Owners,
     out_dist: np.ndarray,
     out_hit: np.ndarray,
 ) -> tuple[int, int]:
     """Fill out_dist/out_hit; returns (0, -1) or (error code, index): 1 bad origin or yaw,
     2 bad rectangle, 3 bad angle."""
+    params, cell_start, cell_items, segs = grid
+    rect_corners, rect_group, rect_owner = rects
+    origin_group, origin_owner = owners
     n_veh = origins.shape[0]
     n_ray = angles.shape[0]
     for r in range(n_ray):
@@ -129,36 +170,17 @@ def cast_rays(
     yaws = as_array("yaws", yaws, F64, (n,))
     angles = as_array("angles_rad", angles_rad, F64, (-1,))
     segs = as_array("static_segments", static_segments, F64, (-1, 4))
-    corners = as_array("rect_corners", rect_corners, F64, (-1, 4, 2))
-    m = corners.shape[0]
-    rgroup = as_array("rect_group", rect_group, I64, (m,))
-    rowner = as_array("rect_owner", rect_owner, I64, (m,))
-    ogroup = as_array("origin_group", origin_group, I64, (n,))
-    oowner = as_array("origin_owner", origin_owner, I64, (n,))
+    rects = checked_rects(rect_corners, rect_group, rect_owner)
+    owners = checked_owners("origin", origin_group, origin_owner, n)
     range_m = float(range_m)
     if not (range_m > 0.0 and math.isfinite(range_m)):
         raise ValueError(f"range_m must be a positive finite number of metres, got {range_m}")
     r = angles.shape[0]
     out_dist = out_array("out_dist", out_dist, F64, (n, r))
     out_hit = out_array("out_hit", out_hit, I64, (n, r))
-    params, cell_start, cell_items, use_grid = grid_kernel_args(grid, segs.shape[0])
+    grid_arr, use_grid = checked_grid_arrays(grid, segs)
     code, index = _cast_kernel(
-        origins,
-        yaws,
-        angles,
-        range_m,
-        use_grid,
-        params,
-        cell_start,
-        cell_items,
-        segs,
-        corners,
-        rgroup,
-        rowner,
-        ogroup,
-        oowner,
-        out_dist,
-        out_hit,
+        origins, yaws, angles, range_m, use_grid, grid_arr, rects, owners, out_dist, out_hit
     )
     _raise_bad_input(code, index)
     return out_dist, out_hit
@@ -169,35 +191,17 @@ def cast_rays_into(
     yaws: np.ndarray,
     angles_rad: np.ndarray,
     range_m: float,
-    grid: SegmentGrid,
-    rect_corners: np.ndarray,
-    rect_group: np.ndarray,
-    rect_owner: np.ndarray,
-    origin_group: np.ndarray,
-    origin_owner: np.ndarray,
+    grid: GridArrays,
+    rects: Rects,
+    owners: Owners,
     out_dist: np.ndarray,
     out_hit: np.ndarray,
 ) -> None:
     """`cast_rays` for the per-step hot loop: no shape or dtype checks (the caller owns
-    C-contiguous float64 / int64 buffers of the right shapes); the grid's own segments are
-    the static ones. NaN / inf inputs still raise."""
+    C-contiguous float64 / int64 buffers of the right shapes); the grid's own segments
+    (`grid_arrays`) are the static ones. NaN / inf inputs still raise."""
     code, index = _cast_kernel(
-        origins,
-        yaws,
-        angles_rad,
-        range_m,
-        True,
-        grid.params,
-        grid.cell_start,
-        grid.cell_items,
-        grid.segments,
-        rect_corners,
-        rect_group,
-        rect_owner,
-        origin_group,
-        origin_owner,
-        out_dist,
-        out_hit,
+        origins, yaws, angles_rad, range_m, True, grid, rects, owners, out_dist, out_hit
     )
     _raise_bad_input(code, index)
 

@@ -18,7 +18,7 @@ from cosim.rewards import CRASH_BORDER, CRASH_NONE, CRASH_OBSTACLE, CRASH_VEHICL
 from cosim.scene.collisions import check_collisions, collide_into
 from cosim.scene.grid import SegmentGrid
 from cosim.scene.others import SumoCars
-from cosim.scene.rays import cast_rays_into
+from cosim.scene.rays import Owners, Rects, cast_rays_into, grid_arrays
 from cosim.scene.rectangles import fill_rectangle_corners, rectangle_corners
 from cosim.scene.track import Track
 from cosim.vehicle import dynamics
@@ -37,12 +37,14 @@ class SceneGeometry:
         self.B, self.V = n_worlds, n_vehicles
         self.N = n = n_worlds * n_vehicles
         self.grid = SegmentGrid.build(np.ascontiguousarray(track.border_segments, dtype=np.float64))
+        self._grid_arrays = grid_arrays(self.grid)
         self.length_m = params.length_m
         self.width_m = params.width_m
         self._length = np.full(n, params.length_m)
         self._width = np.full(n, params.width_m)
         self.world_of = np.repeat(np.arange(n_worlds), n_vehicles).astype(np.int64)
         self.owner = np.arange(n, dtype=np.int64)
+        self._owners: Owners = (self.world_of, self.owner)  # who casts rays, who collides
         self._obstacles = [np.zeros((0, 5)) for _ in range(n_worlds)]
         self._sumo = SumoCars.empty()
         # all rectangles in one buffer: the controlled vehicles' fixed slots, then the
@@ -73,7 +75,9 @@ class SceneGeometry:
 
     def _set_views(self) -> None:
         used = self.N + self._n_obs + self._n_cars
-        self._all = tuple(a[:used] for a in self._buf)
+        corners, group, owner, kind = (a[:used] for a in self._buf)
+        self._all = (corners, group, owner, kind)
+        self._seen: Rects = (corners, group, owner)  # what rays and collisions see
 
     # -- updates -------------------------------------------------------------------------
     def set_obstacles(self, world: int, boxes: np.ndarray) -> None:
@@ -152,18 +156,14 @@ class SceneGeometry:
         out_hit: np.ndarray,
     ) -> None:
         """Rays of every vehicle into `out_dist` / `out_hit`; non-racing ones read `range_m`."""
-        corners, group, owner, _ = self._rects()
         cast_rays_into(
             np.ascontiguousarray(state[:, dynamics.X : dynamics.Y + 1]),
             np.ascontiguousarray(state[:, dynamics.YAW]),
             angles_rad,
             range_m,
-            self.grid,
-            corners,
-            group,
-            owner,
-            self.world_of,
-            self.owner,
+            self._grid_arrays,
+            self._seen,
+            self._owners,
             out_dist,
             out_hit,
         )
@@ -174,20 +174,16 @@ class SceneGeometry:
     def collisions(self, racing: np.ndarray, lane_now: np.ndarray) -> np.ndarray:
         """CRASH_* code (N,) of each racing vehicle: vehicle beats obstacle beats border;
         a vehicle in no lane (`lane_now` < 0: off the road) has hit the border."""
-        corners, group, owner, kind = self._rects()
         collide_into(
             self._veh_corners,
-            self.grid,
-            corners,
-            group,
-            owner,
-            self.world_of,
-            self.owner,
+            self._grid_arrays,
+            self._seen,
+            self._owners,
             self._hit_static,
             self._hit_rect,
         )
         code = np.empty(self.N, dtype=np.int64)
-        _crash_codes(self._hit_static, self._hit_rect, kind, racing, lane_now, code)
+        _crash_codes(self._hit_static, self._hit_rect, self._all[3], racing, lane_now, code)
         return code
 
     def spawn_is_free(self, g: int, pose: np.ndarray) -> bool:

@@ -133,13 +133,13 @@ def step_post(
     n = state.shape[0]
     for i in range(n):
         hint_in[i] = hint[i]
-    _project_kernel(ref, nrm, ref_s, state[:, 0:2], hint_in, window, s, d, hint)
+    _project_kernel(ref, nrm, ref_s, state[:, 0:2], hint_in, window, False, s, d, hint)
     fill_rectangle_corners(state[:, 0], state[:, 1], state[:, 2], length, width, veh_corners)
     _groups_into(racing, world_of, veh_group)
     _lane_of_kernel(s, d, lane_grid, ds, lane_table, lane_now)
     code, index = _collide_kernel(
-        veh_corners, True, grid_params, cell_start, cell_items, segs, rect_corners,
-        rect_group, rect_owner, world_of, owner, hit_static, hit_rect,
+        veh_corners, True, (grid_params, cell_start, cell_items, segs),
+        (rect_corners, rect_group, rect_owner), (world_of, owner), hit_static, hit_rect,
     )  # fmt: skip
     if code:
         return False, False, code, index
@@ -176,9 +176,9 @@ def step_observe(
         if not racing[i]:
             all_racing = False
     code, index = _cast_kernel(
-        state[:, 0:2], state[:, 2], angles, range_m, True, grid_params, cell_start,
-        cell_items, segs, rect_corners, rect_group, rect_owner, world_of, owner, rays_m,
-        ray_hit,
+        state[:, 0:2], state[:, 2], angles, range_m, True,
+        (grid_params, cell_start, cell_items, segs), (rect_corners, rect_group, rect_owner),
+        (world_of, owner), rays_m, ray_hit,
     )  # fmt: skip
     if code:
         return code, index
