@@ -20,6 +20,8 @@ episode, so that curves can show each term. Semantics (docs/choices.md):
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numba
 import numpy as np
 
@@ -49,44 +51,36 @@ CRASH_NAMES = {
 }
 
 
-def compute_terms(
-    cfg: RewardConfig,
-    *,
-    dt_s: float,
-    racing: np.ndarray,
-    own_gates: np.ndarray,
-    other_gates: np.ndarray,
-    finished_now: np.ndarray,
-    crash: np.ndarray,
-    steer_change_rad: np.ndarray,
-    speed_mps: np.ndarray,
-    partners_finished: np.ndarray,
-    progress_m: np.ndarray,
-    timed: np.ndarray | None = None,
-) -> np.ndarray:
-    """Weighted term contributions (N, len(TERMS)) of one step.
+class StepInputs(NamedTuple):
+    """One step's per-vehicle inputs to the reward terms, N rows (numba passes and builds
+    it as a plain struct)."""
 
-    `racing` marks vehicles that drove this step (not finished before it); `crash` holds
-    CRASH_* codes; `partners_finished` counts V2V partners that reached the finish now;
-    `timed` (default: `racing`) marks vehicles whose clock runs.
-    """
-    n = len(racing)
-    out = np.zeros((n, len(TERMS)), dtype=np.float64)
+    racing: np.ndarray  # (N,) bool: drove this step (not finished before it)
+    timed: np.ndarray  # (N,) bool: the clock runs (racing, or waiting to restart after a crash)
+    own_gates: np.ndarray  # (N,) own-lane gates passed this step
+    other_gates: np.ndarray  # (N,) other-lane gates passed this step
+    finished_now: np.ndarray  # (N,) bool: reached the finish this step
+    crash: np.ndarray  # (N,) int64 CRASH_* code of this step
+    steer_change_rad: np.ndarray  # (N,) change of the road-wheel angle this step [rad]
+    speed_mps: np.ndarray  # (N,) speed [m/s]
+    partners_finished: np.ndarray  # (N,) V2V partners that reached the finish now
+    progress_m: np.ndarray  # (N,) new progress along the track [m]
+
+
+# the dtype of each `StepInputs` field, in order, as `compute_terms` hands it to `terms_step`
+_B, _I, _F = np.bool_, np.int64, np.float64
+_INPUT_DTYPES = (_B, _B, _F, _F, _B, _I, _F, _F, _F, _F)
+
+
+def compute_terms(cfg: RewardConfig, inputs: StepInputs, *, dt_s: float) -> np.ndarray:
+    """Weighted term contributions (N, len(TERMS)) of one step."""
+    out = np.zeros((len(inputs.racing), len(TERMS)), dtype=np.float64)
     terms_step(
         weights(cfg),
         float(dt_s),
         float(np.radians(cfg.smooth_max_steer_change_deg)),
         float(cfg.smooth_min_speed_mps),
-        np.asarray(racing, np.bool_),
-        np.asarray(racing if timed is None else timed, np.bool_),
-        np.asarray(own_gates, np.float64),
-        np.asarray(other_gates, np.float64),
-        np.asarray(finished_now, np.bool_),
-        np.asarray(crash, np.int64),
-        np.asarray(steer_change_rad, np.float64),
-        np.asarray(speed_mps, np.float64),
-        np.asarray(partners_finished, np.float64),
-        np.asarray(progress_m, np.float64),
+        StepInputs(*(np.asarray(a, t) for a, t in zip(inputs, _INPUT_DTYPES, strict=True))),
         out,
     )
     return out
@@ -117,38 +111,27 @@ def terms_step(
     dt_s: float,
     smooth_max_change_rad: float,
     smooth_min_speed_mps: float,
-    racing: np.ndarray,
-    timed: np.ndarray,
-    own_gates: np.ndarray,
-    other_gates: np.ndarray,
-    finished_now: np.ndarray,
-    crash: np.ndarray,
-    steer_change_rad: np.ndarray,
-    speed_mps: np.ndarray,
-    partners_finished: np.ndarray,
-    progress_m: np.ndarray,
+    inputs: StepInputs,
     out: np.ndarray,
 ) -> None:
-    """`compute_terms` for the per-step hot loop (numba, in place; `w` from `weights`).
-
-    `timed` marks vehicles whose clock runs (racing, or waiting to restart after a crash).
-    """
-    for i in range(racing.shape[0]):
-        r = 1.0 if racing[i] else 0.0
-        c = crash[i]
-        out[i, 0] = w[0] * dt_s if timed[i] else 0.0
-        out[i, 1] = w[1] * own_gates[i] * r
-        out[i, 2] = w[2] * other_gates[i] * r
-        out[i, 3] = w[3] if finished_now[i] else 0.0
+    """`compute_terms` for the per-step hot loop (numba, in place; `w` from `weights`)."""
+    x = inputs
+    for i in range(x.racing.shape[0]):
+        r = 1.0 if x.racing[i] else 0.0
+        c = x.crash[i]
+        out[i, 0] = w[0] * dt_s if x.timed[i] else 0.0
+        out[i, 1] = w[1] * x.own_gates[i] * r
+        out[i, 2] = w[2] * x.other_gates[i] * r
+        out[i, 3] = w[3] if x.finished_now[i] else 0.0
         out[i, 4] = w[4] if c == CRASH_OBSTACLE else 0.0
         out[i, 5] = w[5] if c == CRASH_BORDER else 0.0
         out[i, 6] = w[6] if c == CRASH_VEHICLE else 0.0
         smooth = (
-            abs(steer_change_rad[i]) < smooth_max_change_rad
-            and speed_mps[i] > smooth_min_speed_mps
+            abs(x.steer_change_rad[i]) < smooth_max_change_rad
+            and x.speed_mps[i] > smooth_min_speed_mps
             and c == CRASH_NONE
         )
         out[i, 7] = w[7] * r if smooth else 0.0
-        out[i, 8] = w[8] * partners_finished[i] * r
-        out[i, 9] = w[9] * progress_m[i] * r
+        out[i, 8] = w[8] * x.partners_finished[i] * r
+        out[i, 9] = w[9] * x.progress_m[i] * r
         out[i, 10] = 0.0  # box_in_path: cosim.shaping adds it after the scoring pass

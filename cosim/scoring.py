@@ -21,7 +21,7 @@ import numba
 import numpy as np
 
 from cosim.checkpoints import progress_step
-from cosim.rewards import terms_step
+from cosim.rewards import StepInputs, terms_step
 from cosim.vehicle.dynamics import STEER, VX, VY
 
 
@@ -100,11 +100,11 @@ def score_step(
     )  # fmt: skip
     any_finished = _partners_finished(c.n_vehicles, o.finished_now, c.partner_matrix, partners)
     _steer_and_speed(v.state, m.prev_steer_rad, steer_change, speed)
-    terms_step(
-        c.weights, c.dt_s, c.smooth_max_change_rad, c.smooth_min_speed_mps, v.racing,
-        v.timed, o.own_gates, o.other_gates, o.finished_now, v.crash, steer_change, speed,
-        partners, progress, o.terms,
+    inputs = StepInputs(
+        v.racing, v.timed, o.own_gates, o.other_gates, o.finished_now, v.crash, steer_change,
+        speed, partners, progress,
     )  # fmt: skip
+    terms_step(c.weights, c.dt_s, c.smooth_max_change_rad, c.smooth_min_speed_mps, inputs, o.terms)
     _sum_terms(o.terms, m.term_sums, o.reward)
     return any_finished
 

@@ -16,6 +16,7 @@ from cosim.rewards import (
     CRASH_VEHICLE,
     TERM_INDEX,
     TERMS,
+    StepInputs,
     compute_terms,
 )
 from cosim.scenario.loader import load_scenario
@@ -62,10 +63,10 @@ def test_reward_terms_weighting() -> None:
         progress_per_m=0.25,
     )  # fmt: skip
     small, big = math.radians(0.5), math.radians(1.5)
-    terms = compute_terms(
-        cfg,
-        dt_s=0.1,
-        racing=np.array([True, True, False, True, True, True]),
+    racing = np.array([True, True, False, True, True, True])
+    inputs = StepInputs(
+        racing=racing,
+        timed=racing,
         own_gates=np.array([2, 0, 0, 0, 0, 0]),
         other_gates=np.array([0, 1, 0, 0, 0, 0]),
         finished_now=np.array([False, False, False, True, False, False]),
@@ -77,6 +78,7 @@ def test_reward_terms_weighting() -> None:
         partners_finished=np.array([0.0, 0.0, 1.0, 1.0, 0.0, 0.0]),
         progress_m=np.array([4.0, 0.0, 0.0, 0.0, 0.0, 0.0]),
     )
+    terms = compute_terms(cfg, inputs, dt_s=0.1)
     assert terms.shape == (6, len(TERMS))
 
     def row(**kw: float) -> list[float]:

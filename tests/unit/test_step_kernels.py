@@ -65,17 +65,19 @@ def test_score_step_equals_the_unfused_reference(seed: int) -> None:
     st = ref["state"]
     want_terms = rewards.compute_terms(
         cfg,
+        rewards.StepInputs(
+            racing=ref["racing"],
+            timed=ref["timed"],
+            own_gates=own,
+            other_gates=other,
+            finished_now=fin,
+            crash=ref["crash"],
+            steer_change_rad=st[:, dynamics.STEER] - ref["prev_steer"],
+            speed_mps=np.hypot(st[:, dynamics.VX], st[:, dynamics.VY]),
+            partners_finished=partners,
+            progress_m=prog,
+        ),
         dt_s=0.1,
-        racing=ref["racing"],
-        own_gates=own,
-        other_gates=other,
-        finished_now=fin,
-        crash=ref["crash"],
-        steer_change_rad=st[:, dynamics.STEER] - ref["prev_steer"],
-        speed_mps=np.hypot(st[:, dynamics.VX], st[:, dynamics.VY]),
-        partners_finished=partners,
-        progress_m=prog,
-        timed=ref["timed"],
     )
     # fused
     got = {k: np.copy(v) for k, v in sc.items() if isinstance(v, np.ndarray)}
