@@ -19,14 +19,12 @@ picks it for ``draw = "world"``; ``draw = "episode"`` redraws it at each full re
 from __future__ import annotations
 
 from collections.abc import Sequence
-from pathlib import Path
 
 import numpy as np
 
 from cosim.envs.common import (
     action_array,
     action_space,
-    as_config,
     observation_space,
     vehicle_info,
 )
@@ -49,14 +47,10 @@ class BatchedCore:
     render_mode = None  # no rendering from a batch
 
     def __init__(
-        self,
-        scenario: str | Path | ScenarioConfig,
-        n_worlds: int,
-        trainees: str | Sequence[str],
-        *,
-        course_index: int = 0,
-    ):
-        cfg = as_config(scenario)
+        self, cfg: ScenarioConfig, n_worlds: int, trainees: str | Sequence[str], *,
+        course_index: int = 0
+    ):  # fmt: skip
+        """`cfg` validated already (the envs and the VecEnv load files with `as_config`)."""
         self._course_cfg = cfg if is_distribution(cfg) else None  # draws its course
         if self._course_cfg is not None and cfg.track.generator.draw == "world":
             cfg = with_course(cfg, world_course_seed(cfg, course_index))

@@ -27,14 +27,7 @@ import numpy as np
 from gymnasium.envs.registration import EnvSpec
 
 from cosim.drivers import AGENT
-from cosim.envs.common import (
-    EnvFrames,
-    action_array,
-    action_space,
-    as_config,
-    observation_space,
-    vehicle_info,
-)
+from cosim.envs import common
 from cosim.envs.registration import ENTRY_POINT, GENERIC_ID
 from cosim.scenario.schema import ScenarioConfig
 from cosim.scene.courses import episode_course_seed, is_distribution, with_course, world_course_seed
@@ -68,7 +61,7 @@ class CoopDriveEnv(gym.Env):
         render_size: tuple[int, int] = (640, 480),
         course_index: int = 0,
     ):
-        cfg = as_config(scenario)
+        cfg = common.as_config(scenario)
         self._course_cfg = cfg if is_distribution(cfg) else None  # draws its course
         if self._course_cfg is not None and cfg.track.generator.draw == "world":
             cfg = with_course(cfg, world_course_seed(cfg, course_index))
@@ -93,11 +86,11 @@ class CoopDriveEnv(gym.Env):
         self.render_mode = render_mode
         self.world = WorldBatch(cfg, 1, agents=(trainee,))
         self.slot = cfg.vehicle_names.index(trainee)
-        self.observation_space = observation_space(self.world.snapshot().obs_dim)
-        self.action_space = action_space()
+        self.observation_space = common.observation_space(self.world.snapshot().obs_dim)
+        self.action_space = common.action_space()
         self._over = True
         self._taken_over = False
-        self._frames = EnvFrames(render_size)
+        self._frames = common.EnvFrames(render_size)
         self.metadata = dict(self.metadata, render_fps=round(1.0 / cfg.physics.control_dt_s))
         if not isinstance(scenario, ScenarioConfig):  # gym.make replaces it with its own
             self.spec = EnvSpec(
@@ -118,7 +111,7 @@ class CoopDriveEnv(gym.Env):
         self._over = False
         if self.render_mode == "human":
             self.render()
-        return obs[0, self.slot].copy(), vehicle_info(self.world.snapshot(), 0, self.slot)
+        return obs[0, self.slot].copy(), common.vehicle_info(self.world.snapshot(), 0, self.slot)
 
     def _switch_course(self, rng: np.random.Generator) -> None:
         """Rebuild the world on a course drawn from `rng` (if it is not the current one)."""
@@ -138,12 +131,12 @@ class CoopDriveEnv(gym.Env):
                     "process (SubprocVecEnv) or BatchedVecEnv"
                 )
             raise RuntimeError("the episode is over: call reset() first")
-        act = action_array(action, (2,), f"action of {self.trainee!r}").reshape(1, 1, 2)
+        act = common.action_array(action, (2,), f"action of {self.trainee!r}").reshape(1, 1, 2)
         res = self.world.step(act)
         terminated = bool(res.done[0, self.slot])
         truncated = bool(res.truncated[0]) and not terminated
         self._over = terminated or truncated or bool(res.over[0])
-        info = vehicle_info(self.world.snapshot(), 0, self.slot, res)
+        info = common.vehicle_info(self.world.snapshot(), 0, self.slot, res)
         obs = res.observation[0, self.slot].copy()
         if self.render_mode == "human":
             self.render()

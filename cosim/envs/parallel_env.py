@@ -14,14 +14,7 @@ from typing import Any
 import numpy as np
 from pettingzoo import ParallelEnv
 
-from cosim.envs.common import (
-    EnvFrames,
-    action_array,
-    action_space,
-    as_config,
-    observation_space,
-    vehicle_info,
-)
+from cosim.envs import common
 from cosim.scenario.schema import ScenarioConfig
 from cosim.world.batch import WorldBatch
 
@@ -42,13 +35,13 @@ class CoopDriveParallelEnv(ParallelEnv):
         render_mode: str | None = None,
         render_size: tuple[int, int] = (640, 480),
     ):
-        cfg = as_config(scenario)
+        cfg = common.as_config(scenario)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(
                 f"render_mode {render_mode!r} is not supported; use one of "
                 f"{self.metadata['render_modes']} or None"
             )
-        self._frames = EnvFrames(render_size)
+        self._frames = common.EnvFrames(render_size)
         self.cfg = cfg
         self.render_mode = render_mode
         self.possible_agents = [v.name for v in cfg.vehicles if v.kind == "av"]
@@ -56,8 +49,8 @@ class CoopDriveParallelEnv(ParallelEnv):
             raise ValueError(f"scenario {cfg.name} has no AV (kind = 'av') to be an agent")
         self.world = WorldBatch(cfg, 1, agents=self.possible_agents)
         self._slot = {a: cfg.vehicle_names.index(a) for a in self.possible_agents}
-        self._obs_space = observation_space(self.world.snapshot().obs_dim)
-        self._act_space = action_space()
+        self._obs_space = common.observation_space(self.world.snapshot().obs_dim)
+        self._act_space = common.action_space()
         self.agents: list[str] = []
         self._rng = np.random.default_rng()
 
@@ -78,7 +71,9 @@ class CoopDriveParallelEnv(ParallelEnv):
         obs = self.world.reset(int(self._rng.integers(0, 2**31 - 1)))
         self.agents = list(self.possible_agents)
         observations = {a: obs[0, self._slot[a]].copy() for a in self.agents}
-        infos = {a: vehicle_info(self.world.snapshot(), 0, self._slot[a]) for a in self.agents}
+        infos = {
+            a: common.vehicle_info(self.world.snapshot(), 0, self._slot[a]) for a in self.agents
+        }
         if self.render_mode == "human":
             self.render()
         return observations, infos
@@ -103,7 +98,7 @@ class CoopDriveParallelEnv(ParallelEnv):
         acts = np.zeros((1, len(self.possible_agents), 2))
         for i, a in enumerate(self.possible_agents):
             if a in self.agents:  # an agent that has left may be given an action: unused
-                acts[0, i] = action_array(actions[a], (2,), f"action of {a!r}")
+                acts[0, i] = common.action_array(actions[a], (2,), f"action of {a!r}")
         res = self.world.step(acts)
         live = list(self.agents)
         obs, rew, term, trunc, infos = {}, {}, {}, {}, {}
@@ -113,7 +108,7 @@ class CoopDriveParallelEnv(ParallelEnv):
             rew[a] = float(res.reward[0, v])
             term[a] = bool(res.done[0, v])
             trunc[a] = bool(res.truncated[0]) and not term[a]
-            infos[a] = vehicle_info(self.world.snapshot(), 0, v, res)
+            infos[a] = common.vehicle_info(self.world.snapshot(), 0, v, res)
         self.agents = [a for a in live if not (term[a] or trunc[a])]
         if self.render_mode == "human":
             self.render()

@@ -10,6 +10,7 @@ from conftest import STAGE1, STAGE4
 from cosim.envs.batched import BatchedCore
 from cosim.envs.gym_env import CoopDriveEnv
 from cosim.envs.parallel_env import CoopDriveParallelEnv
+from cosim.scenario.loader import load_scenario
 
 WRONG = [np.zeros(3), np.zeros((2, 1)), np.zeros((1, 2)), np.zeros(4), [[0.0, 0.0]], "up", None]
 
@@ -24,7 +25,7 @@ def test_gym_env_refuses_wrong_shapes(closer) -> None:
 
 
 def test_batched_core_refuses_wrong_shapes(closer) -> None:
-    core = closer(BatchedCore(STAGE1, 2, "blue"))
+    core = closer(BatchedCore(load_scenario(STAGE1), 2, "blue"))
     core.reset(seed=0)
     for bad in (np.zeros((1, 4)), np.zeros(4), np.zeros((2, 1, 2)), np.zeros((4, 1)), "x"):
         with pytest.raises(ValueError, match=r"actions of 2 worlds: expected .*shape \(2, 2\)"):

@@ -123,7 +123,7 @@ def test_batched_core_world_pick_and_episode_redraw(tmp_path: Path, closer) -> N
     assert core.world.track.net_file.parent.name.startswith("seed22_")
     core.close()
     episode = "[track]\ngenerator = { seeds = [7, 22], draw = 'episode' }\n" + BOXES
-    core = closer(BatchedCore(_write(tmp_path, episode, "e.toml"), 2, "blue"))
+    core = closer(BatchedCore(load_scenario(_write(tmp_path, episode, "e.toml")), 2, "blue"))
     nets = set()
     for seed in range(4):
         obs = core.reset(seed)
