@@ -4,7 +4,9 @@
 
 Writes my_scenario.toml here (it `extends` the bundled stage-2 race by its installed
 path), validates it, and runs the races with the scripted lane-keeping drivers; SUMO
-writes its trip info of each race into sumo_out/.
+writes its trip info of each race into sumo_out/. Its two [[vehicles]] tables (blue in
+the right lane, red in the left, both ``driver = "lane_keeping"``) are the ones
+`coopdrive net generate` writes, `sumo_net.scenario_text.TWO_LANE_KEEPING_CARS`.
 """
 
 import sys
@@ -14,6 +16,7 @@ from agents.runs.races import run_races
 from agents.runs.results_io import lap_table
 from cosim.catalog import resolve_file
 from cosim.scenario.loader import load_scenario
+from sumo_net.scenario_text import TWO_LANE_KEEPING_CARS
 
 laps = int(sys.argv[1]) if len(sys.argv) > 1 else 1
 base = resolve_file("stage2_two_avs_no_v2v").resolve()
@@ -26,16 +29,7 @@ description = "two scripted AVs, two-way V2V over a lossy radio, SUMO tripinfo o
 topology = "bidirectional"
 loss_prob = 0.3
 
-[[vehicles]]
-name = "blue"
-lane = "right"
-driver = "lane_keeping"
-
-[[vehicles]]
-name = "red"
-lane = "left"
-driver = "lane_keeping"
-
+{TWO_LANE_KEEPING_CARS}
 [sumo]
 outputs = ["tripinfo"]
 ''')

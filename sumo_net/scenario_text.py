@@ -8,6 +8,19 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+# the [[vehicles]] tables of these scenarios (and of examples/custom_scenario.py)
+TWO_LANE_KEEPING_CARS = """\
+[[vehicles]]
+name = "blue"
+lane = "right"
+driver = "lane_keeping"
+
+[[vehicles]]
+name = "red"
+lane = "left"
+driver = "lane_keeping"
+"""
+
 
 def _toml_list(items: Sequence[str], indent: str = "    ", per_line: int = 8) -> str:
     rows = [
@@ -51,13 +64,4 @@ time_limit_s = 300.0
 [obstacles]
 {obstacles}
 
-[[vehicles]]
-name = "blue"
-lane = "right"
-driver = "lane_keeping"
-
-[[vehicles]]
-name = "red"
-lane = "left"
-driver = "lane_keeping"
-"""
+{TWO_LANE_KEEPING_CARS}"""
