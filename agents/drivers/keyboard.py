@@ -13,6 +13,7 @@ from __future__ import annotations
 import contextlib
 import math
 from collections.abc import Callable, Iterator, Mapping
+from dataclasses import dataclass, field
 from typing import Any
 
 from cosim.drivers import DriverContext, DriverView
@@ -78,23 +79,17 @@ def _towards(value: float, target: float, step: float) -> float:
     return min(value + step, target) if target > value else max(value - step, target)
 
 
+@dataclass(eq=False)  # identity equality and hashing, as a plain class
 class KeyboardDriver:
     """Steering and throttle from held keys, rate-limited (see the module docstring)."""
 
-    def __init__(
-        self,
-        steer_rate: float = DEFAULTS["steer_rate"],
-        centre_rate: float = DEFAULTS["centre_rate"],
-        throttle_rate: float = DEFAULTS["throttle_rate"],
-        key_source: KeySource | None = None,
-    ):
-        self.steer_rate = steer_rate
-        self.centre_rate = centre_rate
-        self.throttle_rate = throttle_rate
-        self.key_source = key_source
-        self.dt_s = 0.1
-        self.steer = 0.0
-        self.throttle = 0.0
+    steer_rate: float = DEFAULTS["steer_rate"]
+    centre_rate: float = DEFAULTS["centre_rate"]
+    throttle_rate: float = DEFAULTS["throttle_rate"]
+    key_source: KeySource | None = None
+    dt_s: float = field(default=0.1, init=False)
+    steer: float = field(default=0.0, init=False)
+    throttle: float = field(default=0.0, init=False)
 
     def reset(self, ctx: DriverContext) -> None:
         """Centre the wheel and release the pedals for a new race."""

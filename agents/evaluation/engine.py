@@ -14,6 +14,7 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from agents.evaluation.runner import RaceBatch
 from agents.runs.limits import MAX_WORKERS, check_range
 from cosim.errors import ConfigError
 
@@ -94,14 +95,15 @@ def evaluate(
             bar.update(1)
 
         cells = {c.key: c for c in matrix.cells}
+        batch = RaceBatch(todo, cells, workers, str(folder), on_row)
         if todo and backend == "ray":
             from agents.evaluation.ray_backend import run_ray
 
-            run_ray(todo, cells, workers, str(folder), on_row, address=ray_address)
+            run_ray(batch, address=ray_address)
         elif todo:
             from agents.evaluation.runner import run_local
 
-            run_local(todo, cells, workers, str(folder), on_row)
+            run_local(batch)
         bar.close()
         summary: dict[str, Any] = {**summarise_cells(matrix, store.rows), "provenance": prov}
         atomic_write_text(folder / "summary.json", strict_json(summary, indent=1) + "\n")

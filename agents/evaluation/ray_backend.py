@@ -10,13 +10,11 @@ the local backend does. Every node needs coopdrive installed in the same environ
 from __future__ import annotations
 
 import os
-from collections.abc import Callable, Sequence
 from typing import Any
 
 from agents.evaluation.results import Identity
-from agents.evaluation.runner import MAX_TRIES, TaskQueue, failed_row
+from agents.evaluation.runner import MAX_TRIES, RaceBatch, TaskQueue, failed_row
 from agents.evaluation.worker import CRASH_ENV
-from agents.runs.cell import Cell
 from cosim.errors import CoopDriveError
 
 
@@ -32,29 +30,19 @@ def import_ray() -> Any:
     return ray
 
 
-def run_ray(
-    tasks: Sequence[Identity],
-    cells: dict[str, Cell],
-    workers: int,
-    out_dir: str,
-    on_row: Callable[[dict[str, Any]], None],
-    address: str | None = None,
-) -> None:
-    """Run `tasks` as Ray tasks, at most `workers` at a time; `on_row(row)` gets each
-    finished race's row here. `address`: a cluster to join (None: a local instance with
-    `workers` CPUs, shut down at the end)."""
+def run_ray(batch: RaceBatch, address: str | None = None) -> None:
+    """Run the batch's races as Ray tasks, at most `batch.workers` at a time. `address`:
+    a cluster to join (None: a local instance with `workers` CPUs, shut down at the end)."""
     ray = import_ray()
     from agents.evaluation.worker import ray_task
 
-    if workers < 1:
-        raise ValueError(f"workers must be at least 1, got {workers}")
     env = {CRASH_ENV: os.environ[CRASH_ENV]} if os.environ.get(CRASH_ENV) else {}
     own = not ray.is_initialized()
     if own:
         try:
             ray.init(
                 address=address,
-                num_cpus=workers if address is None else None,
+                num_cpus=batch.workers if address is None else None,
                 include_dashboard=False,
                 log_to_driver=False,
                 runtime_env={"env_vars": env} if env else None,
@@ -63,16 +51,16 @@ def run_ray(
             raise CoopDriveError(f"--ray-address {address}: cannot join the Ray cluster "
                                  f"({' '.join(str(err).split())[:200]})") from None  # fmt: skip
     remote = ray.remote(num_cpus=1, max_retries=MAX_TRIES - 1)(ray_task)
-    queue = TaskQueue(tasks)
-    refs = {key: ray.put(cell) for key, cell in cells.items()}
+    queue = TaskQueue(batch.tasks)
+    refs = {key: ray.put(cell) for key, cell in batch.cells.items()}
     flight: dict[Any, Identity] = {}
     try:
         while len(queue) or flight:
-            while len(queue) and len(flight) < workers:
+            while len(queue) and len(flight) < batch.workers:
                 t = queue.take(None)
                 if t is None:
                     break
-                flight[remote.remote(refs[t[0]], t[1], t[2], out_dir)] = t
+                flight[remote.remote(refs[t[0]], t[1], t[2], batch.out_dir)] = t
             done, _ = ray.wait(list(flight), num_returns=1)
             for ref in done:
                 task = flight.pop(ref)
@@ -80,14 +68,14 @@ def run_ray(
                     row = ray.get(ref)
                 except ray.exceptions.RayError as err:  # the worker died on both tries
                     first = str(err).strip().splitlines()[0] if str(err).strip() else ""
-                    on_row(failed_row(cells[task[0]], task, f"{type(err).__name__} on each of "
-                                      f"{MAX_TRIES} tries: {first[:300]}"))  # fmt: skip
+                    why = f"{type(err).__name__} on each of {MAX_TRIES} tries: {first[:300]}"
+                    batch.on_row(failed_row(batch.cells[task[0]], task, why))
                     continue
                 if row.get("status") == "error":
                     if not queue.retry(task):
-                        on_row(failed_row(cells[task[0]], task, row["error"]))
+                        batch.on_row(failed_row(batch.cells[task[0]], task, row["error"]))
                 else:
-                    on_row(row)
+                    batch.on_row(row)
     finally:
         for ref in flight:
             ray.cancel(ref, force=True)

@@ -24,6 +24,23 @@ from cosim.errors import SimulationError
 MAX_TRIES = 2  # a race is tried at most twice (one retry)
 
 
+@dataclass(frozen=True)
+class RaceBatch:
+    """What a backend runs: `tasks` over `cells`, at most `workers` races at a time, each
+    writing its files under `out_dir`; `on_row(row)` gets each finished race's row (status
+    ok or failed) in completion order, in the calling process."""
+
+    tasks: Sequence[Identity]
+    cells: dict[str, Cell]
+    workers: int
+    out_dir: str
+    on_row: Callable[[dict[str, Any]], None]
+
+    def __post_init__(self) -> None:
+        if self.workers < 1:
+            raise ValueError(f"workers must be at least 1, got {self.workers}")
+
+
 @dataclass
 class _Worker:
     number: int
@@ -72,12 +89,12 @@ def failed_row(cell: Cell, task: Identity, error: str) -> dict[str, Any]:
 class _LocalPool:
     """The worker processes of one `run_local` call and the races they hold."""
 
-    def __init__(self, tasks: Sequence[Identity], cells: dict[str, Cell], workers: int,
-                 out_dir: str, on_row: Callable[[dict[str, Any]], None]):  # fmt: skip
+    def __init__(self, batch: RaceBatch):
         self.ctx = mp.get_context("spawn")
-        self.queue = TaskQueue(tasks)
-        self.cells, self.workers, self.out_dir, self.on_row = cells, workers, out_dir, on_row
-        self.left = len(tasks)
+        self.queue = TaskQueue(batch.tasks)
+        self.cells, self.workers, self.out_dir = batch.cells, batch.workers, batch.out_dir
+        self.on_row = batch.on_row
+        self.left = len(batch.tasks)
         self.pool: list[_Worker] = []
         self.started = 0
         self.idle_deaths = 0
@@ -163,18 +180,9 @@ class _LocalPool:
                 self.spawn()
 
 
-def run_local(
-    tasks: Sequence[Identity],
-    cells: dict[str, Cell],
-    workers: int,
-    out_dir: str,
-    on_row: Callable[[dict[str, Any]], None],
-) -> None:
-    """Run `tasks` on `workers` processes; `on_row(row)` gets each finished race's row
-    (status ok or failed) in completion order, in this process."""
-    if workers < 1:
-        raise ValueError(f"workers must be at least 1, got {workers}")
-    pool = _LocalPool(tasks, cells, workers, out_dir, on_row)
+def run_local(batch: RaceBatch) -> None:
+    """Run the batch's races on `batch.workers` local processes."""
+    pool = _LocalPool(batch)
     try:
         pool.run()
     except BaseException:

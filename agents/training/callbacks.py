@@ -16,6 +16,7 @@ from __future__ import annotations
 import csv
 import os
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -91,30 +92,28 @@ class CsvLog:
         return lambda info, steps: self._write(episode_row(stage, steps, info))
 
 
+@dataclass(frozen=True)
+class StagePlan:
+    """What a stage's callback does and where it writes: its episodes CSV and checkpoint,
+    how often it checkpoints and evaluates, and the curriculum's hooks (`evaluate(steps)`
+    True when the stage is promoted, `should_stop()`, `progress(new_steps)`)."""
+
+    stage: str
+    episodes_csv: Path
+    checkpoint: Path
+    checkpoint_every_steps: int
+    eval_every_steps: int
+    evaluate: Callable[[int], bool]
+    should_stop: Callable[[], bool]
+    progress: Callable[[int], None]
+
+
 class StageCallback(BaseCallback):
     """Bookkeeping of one stage's PPO run; see the module docstring."""
 
-    def __init__(
-        self,
-        *,
-        stage: str,
-        episodes_csv: Path,
-        checkpoint: Path,
-        checkpoint_every_steps: int,
-        eval_every_steps: int,
-        evaluate: Callable[[int], bool],
-        should_stop: Callable[[], bool],
-        progress: Callable[[int], None],
-    ):
+    def __init__(self, plan: StagePlan):
         super().__init__()
-        self.stage = stage
-        self.episodes_csv = episodes_csv
-        self.checkpoint = checkpoint
-        self.checkpoint_every = checkpoint_every_steps
-        self.eval_every = eval_every_steps
-        self.evaluate = evaluate
-        self.should_stop = should_stop
-        self.progress = progress
+        self.plan = plan
         self.promoted = False
         self.interrupted = False
         self._last_eval = 0
@@ -124,9 +123,9 @@ class StageCallback(BaseCallback):
         self._writer = None
 
     def _on_training_start(self) -> None:
-        new = not self.episodes_csv.exists()
-        self.episodes_csv.parent.mkdir(parents=True, exist_ok=True)
-        self._fh = self.episodes_csv.open("a", newline="")
+        new = not self.plan.episodes_csv.exists()
+        self.plan.episodes_csv.parent.mkdir(parents=True, exist_ok=True)
+        self._fh = self.plan.episodes_csv.open("a", newline="")
         self._writer = csv.writer(self._fh)
         if new:
             self._writer.writerow(EPISODE_COLUMNS)
@@ -140,23 +139,23 @@ class StageCallback(BaseCallback):
             for t in TERMS:  # TensorBoard: each reward term's episode sum (mean per rollout)
                 self.logger.record_mean(f"reward_terms/{t}", float(terms.get(t, 0.0)))
             self.logger.record_mean("episode/crashes", float(info.get("crashes", 0)))
-            self._writer.writerow(episode_row(self.stage, self.num_timesteps, info))
-        self.progress(self.num_timesteps - self._last_seen)
+            self._writer.writerow(episode_row(self.plan.stage, self.num_timesteps, info))
+        self.plan.progress(self.num_timesteps - self._last_seen)
         self._last_seen = self.num_timesteps
-        if self.should_stop():
+        if self.plan.should_stop():
             self.interrupted = True
             return False
-        if self.num_timesteps - self._last_ckpt >= self.checkpoint_every:
+        if self.num_timesteps - self._last_ckpt >= self.plan.checkpoint_every_steps:
             self._fh.flush()
-            save_atomic(self.model, self.checkpoint)
+            save_atomic(self.model, self.plan.checkpoint)
             self._last_ckpt = self.num_timesteps
-        if self.num_timesteps - self._last_eval >= self.eval_every:
+        if self.num_timesteps - self._last_eval >= self.plan.eval_every_steps:
             self._last_eval = self.num_timesteps
             self._fh.flush()
-            if self.evaluate(self.num_timesteps):
+            if self.plan.evaluate(self.num_timesteps):
                 self.promoted = True
                 return False
-            if self.should_stop():  # stopped during the evaluation (it is redone on resume)
+            if self.plan.should_stop():  # stopped during the evaluation (it is redone on resume)
                 self.interrupted = True
                 return False
         return True

@@ -13,7 +13,7 @@ import json
 import shutil
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import KW_ONLY, dataclass
 from pathlib import Path
 from typing import Any
 
@@ -25,6 +25,7 @@ from agents.training.callbacks import (
     EPISODE_COLUMNS,
     CsvLog,
     StageCallback,
+    StagePlan,
     save_atomic,
 )
 from agents.training.config import CurriculumConfig, StageConfig
@@ -76,31 +77,22 @@ class StageOutcome:
     interrupted: bool
 
 
+@dataclass(eq=False)  # identity equality and hashing, as a plain class
 class CurriculumRunner:
-    """Trains the stages of `cfg` into `out`."""
+    """Trains the stages of `cfg` into `out`, from `first_stage` (continuing a stopped run
+    with `resume`); `make_ppo_env` is PPO's env factory (scenario, partners, n_worlds,
+    trainee, seed), e.g. the Ray backend's; None: PPO runs on the in-process env that
+    imitation used."""
 
-    def __init__(
-        self,
-        cfg: CurriculumConfig,
-        out: Path,
-        *,
-        first_stage: int = 1,
-        resume: bool = False,
-        should_stop: Callable[[], bool] = lambda: False,
-        log: Callable[[str], None] = print,
-        progress: bool = True,
-        make_ppo_env: Callable[..., Any] | None = None,
-    ):
-        self.cfg = cfg
-        self.out = out
-        self.first_stage = first_stage
-        self.resume = resume
-        self.should_stop = should_stop
-        self.log = log
-        self.progress = progress
-        # PPO's env factory (scenario, partners, n_worlds, trainee, seed), e.g. the Ray
-        # backend's; None: PPO runs on the in-process env that imitation used
-        self.make_ppo_env = make_ppo_env
+    cfg: CurriculumConfig
+    out: Path
+    _: KW_ONLY
+    first_stage: int = 1
+    resume: bool = False
+    should_stop: Callable[[], bool] = lambda: False
+    log: Callable[[str], None] = print
+    progress: bool = True
+    make_ppo_env: Callable[..., Any] | None = None
 
     def stage_dir(self, stage: StageConfig) -> Path:
         """Output folder of a stage."""
@@ -279,14 +271,16 @@ class CurriculumRunner:
             leave=False,
         )
         cb = StageCallback(
-            stage=stage.name,
-            episodes_csv=sdir / "episodes.csv",
-            checkpoint=sdir / "checkpoint.zip",
-            checkpoint_every_steps=max(stage.eval_every_steps, 10_000),
-            eval_every_steps=stage.eval_every_steps,
-            evaluate=evaluate,
-            should_stop=self.should_stop,
-            progress=bar.update,
+            StagePlan(
+                stage=stage.name,
+                episodes_csv=sdir / "episodes.csv",
+                checkpoint=sdir / "checkpoint.zip",
+                checkpoint_every_steps=max(stage.eval_every_steps, 10_000),
+                eval_every_steps=stage.eval_every_steps,
+                evaluate=evaluate,
+                should_stop=self.should_stop,
+                progress=bar.update,
+            )
         )
         shared = f" ({' + '.join(stage.learners)}, one shared policy)" if stage.trainees else ""
         self.log(f"{stage.name}: PPO, up to {stage.ppo_steps} steps{shared}")
