@@ -17,8 +17,10 @@ acceptance of tests/unit/test_human_drivers.py holds.
 from __future__ import annotations
 
 import math
+import tomllib
 from collections.abc import Callable, Mapping
 from dataclasses import asdict, dataclass, fields, replace
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -28,97 +30,101 @@ from agents.drivers.lane_keeping import LaneKeepingParams
 
 @dataclass(frozen=True)
 class HumanParams:
-    """One human driver's skill and manners; SI units (steer/throttle as command shares)."""
+    """One human driver's skill and manners; SI units (steer/throttle as command shares).
+
+    Each field's ``#:`` comment gives its unit and the source of its default; the presets
+    (``human_presets.toml``), participant draws and behaviours replace fields.
+    """
 
     # --- perception and timing
+    #: Perception-reaction time to other road users and boxes [s] (Green 2000: ~0.7 s
+    #: expected, ~1.25 s unexpected, ~1.5 s surprise; AASHTO's 2.5 s design value is a
+    #: conservative upper bound).
     reaction_s: float = 1.0
-    """Perception-reaction time to other road users and boxes [s] (Green 2000: ~0.7 s
-    expected, ~1.25 s unexpected, ~1.5 s surprise; AASHTO's 2.5 s design value is a
-    conservative upper bound)."""
+    #: Visual-motor delay of the steering / pedal loop [s] (MacAdam 2003, Vehicle System
+    #: Dynamics 40: driver lateral-control delays of roughly 0.1-0.3 s).
     control_delay_s: float = 0.2
-    """Visual-motor delay of the steering / pedal loop [s] (MacAdam 2003, Vehicle System
-    Dynamics 40: driver lateral-control delays of roughly 0.1-0.3 s)."""
+    #: Share of `control_delay_s` the driver predicts its own motion ahead [-] (an internal
+    #: model of the car, as in MacAdam 1981's preview controller with a transport delay;
+    #: ours: 1 = a fully anticipating expert, 0 = purely reactive).
     delay_compensation: float = 0.8
-    """Share of `control_delay_s` the driver predicts its own motion ahead [-] (an internal
-    model of the car, as in MacAdam 1981's preview controller with a transport delay;
-    ours: 1 = a fully anticipating expert, 0 = purely reactive)."""
     # --- preview
+    #: Pure-pursuit preview per m/s of speed [s] (lane_keeping's 0.45 s/(m/s) gives a
+    #: 0.7-0.8 s preview at our speeds, Land & Horwood 1995's 0.75-1 s far region; novices
+    #: look closer ahead, Mourant & Rockwell 1972).
     lookahead_s: float = 0.45
-    """Pure-pursuit preview per m/s of speed [s] (lane_keeping's 0.45 s/(m/s) gives a
-    0.7-0.8 s preview at our speeds, Land & Horwood 1995's 0.75-1 s far region; novices
-    look closer ahead, Mourant & Rockwell 1972)."""
+    #: Pure-pursuit preview at standstill [m] (lane_keeping's value; shorter for novices).
     lookahead_min_m: float = 3.5
-    """Pure-pursuit preview at standstill [m] (lane_keeping's value; shorter for novices)."""
+    #: Share of pure pursuit's outward drift in bends that the driver anticipates and
+    #: steers against by aiming to the inside [-] (drivers look at the tangent point on the
+    #: inside of a bend, Land & Lee 1994; the drift model is fitted to lane_keeping, see
+    #: `agents.drivers.human.expected_drift_m`; ours: 1 = expert, 0 = none).
     drift_compensation: float = 0.7
-    """Share of pure pursuit's outward drift in bends that the driver anticipates and
-    steers against by aiming to the inside [-] (drivers look at the tangent point on the
-    inside of a bend, Land & Lee 1994; the drift model is fitted to lane_keeping, see
-    `agents.drivers.human.expected_drift_m`; ours: 1 = expert, 0 = none)."""
+    #: How far ahead a box on the road is noticed [m] (ours; Mourant & Rockwell 1972).
     hazard_preview_m: float = 50.0
-    """How far ahead a box on the road is noticed [m] (ours; Mourant & Rockwell 1972)."""
     # --- speed choice
+    #: Scales the whole speed plan [-] (ours, tuned to the paper's lap-time spread).
     speed_factor: float = 1.0
-    """Scales the whole speed plan [-] (ours, tuned to the paper's lap-time spread)."""
+    #: Share of the friction limit mu*g used in curves [-] (lane_keeping: 0.75; ours).
     lateral_accel_fraction: float = 0.75
-    """Share of the friction limit mu*g used in curves [-] (lane_keeping: 0.75; ours)."""
+    #: Share of mu*g used to plan braking [-] (lane_keeping: 0.6; ours).
     brake_accel_fraction: float = 0.6
-    """Share of mu*g used to plan braking [-] (lane_keeping: 0.6; ours)."""
+    #: Start of a lane change around a box, before it [m] (lane_keeping's value).
     swerve_before_m: float = 22.0
-    """Start of a lane change around a box, before it [m] (lane_keeping's value)."""
+    #: Back in the lane this far after a box [m] (ours: lane_keeping's 9 m return is too
+    #: abrupt for a delayed driver).
     swerve_after_m: float = 15.0
-    """Back in the lane this far after a box [m] (ours: lane_keeping's 9 m return is too
-    abrupt for a delayed driver)."""
+    #: Speed cap while swerving around a box [m/s] (lane_keeping's value).
     swerve_speed_mps: float = 7.0
-    """Speed cap while swerving around a box [m/s] (lane_keeping's value)."""
     # --- noise (Ornstein-Uhlenbeck / AR(1), stationary std and correlation time)
+    #: Std of the steering command noise [share of full lock] (ours, tuned).
     steer_noise: float = 0.02
-    """Std of the steering command noise [share of full lock] (ours, tuned)."""
+    #: Correlation time of the steering noise [s] (ours).
     steer_noise_tau_s: float = 0.5
-    """Correlation time of the steering noise [s] (ours)."""
+    #: Std of the pedal noise [share of full throttle] (ours).
     throttle_noise: float = 0.05
-    """Std of the pedal noise [share of full throttle] (ours)."""
+    #: Correlation time of the pedal noise [s] (ours).
     throttle_noise_tau_s: float = 1.0
-    """Correlation time of the pedal noise [s] (ours)."""
     # --- lane discipline
+    #: Constant lateral offset from the lane centre, + left [m] (participant draw).
     lane_bias_m: float = 0.0
-    """Constant lateral offset from the lane centre, + left [m] (participant draw)."""
+    #: Std of the slow lateral wander of the aim point [m] (Verster & Roth 2011: SDLP of
+    #: sober highway drivers ~0.18-0.2 m; scaled up for novices, ours).
     wander_m: float = 0.2
-    """Std of the slow lateral wander of the aim point [m] (Verster & Roth 2011: SDLP of
-    sober highway drivers ~0.18-0.2 m; scaled up for novices, ours)."""
+    #: Correlation time of the wander [s] (ours).
     wander_tau_s: float = 3.0
-    """Correlation time of the wander [s] (ours)."""
     # --- traffic: following, yielding, a vehicle beside
+    #: Centre-to-centre gap kept to a vehicle ahead [m] (highway-env IDMVehicle
+    #: DISTANCE_WANTED: 5 m bumper gap, + our 3.6 m car).
     follow_gap_m: float = 8.6
-    """Centre-to-centre gap kept to a vehicle ahead [m] (highway-env IDMVehicle
-    DISTANCE_WANTED: 5 m bumper gap, + our 3.6 m car)."""
+    #: Speed added per m of extra gap [1/s] (1 / highway-env IDMVehicle TIME_WANTED 1.5 s).
     follow_gain: float = 0.67
-    """Speed added per m of extra gap [1/s] (1 / highway-env IDMVehicle TIME_WANTED 1.5 s)."""
+    #: Other-lane vehicle this far behind blocks a swerve around a box [m] (lane_keeping).
     yield_behind_m: float = 12.0
-    """Other-lane vehicle this far behind blocks a swerve around a box [m] (lane_keeping)."""
+    #: ... or this far ahead [m] (lane_keeping).
     yield_ahead_m: float = 10.0
-    """... or this far ahead [m] (lane_keeping)."""
+    #: A vehicle in the next lane within this along-track distance is 'beside' [m] (ours:
+    #: a car length plus a margin).
     beside_range_m: float = 6.0
-    """A vehicle in the next lane within this along-track distance is 'beside' [m] (ours:
-    a car length plus a margin)."""
+    #: Lateral shift away from a vehicle beside [m] (ours).
     keep_away_m: float = 0.2
-    """Lateral shift away from a vehicle beside [m] (ours)."""
+    #: Speed cap while a vehicle is beside, as a share of its speed [-] (1 = no cap; ours).
     beside_speed_factor: float = 1.0
-    """Speed cap while a vehicle is beside, as a share of its speed [-] (1 = no cap; ours)."""
+    #: Lateral shift TOWARD a vehicle beside, pushing it to its border [m] (aggressive).
     push_m: float = 0.0
-    """Lateral shift TOWARD a vehicle beside, pushing it to its border [m] (aggressive)."""
+    #: Move into the other lane in front of a vehicle passed by up to this [m] (0 = never).
     cut_in_ahead_m: float = 0.0
-    """Move into the other lane in front of a vehicle passed by up to this [m] (0 = never)."""
+    #: Change lanes to pass a vehicle ahead in the current lane within this [m] (0 = never).
     overtake_gap_m: float = 0.0
-    """Change lanes to pass a vehicle ahead in the current lane within this [m] (0 = never)."""
+    #: Duration of a deliberate (cosine-shaped) lane change [s] (observed lane changes last
+    #: ~3-6 s, Toledo & Zohar 2007; 4 s uses ~40 % of the friction limit over a 3.5 m lane).
     lane_change_s: float = 4.0
-    """Duration of a deliberate (cosine-shaped) lane change [s] (observed lane changes last
-    ~3-6 s, Toledo & Zohar 2007; 4 s uses ~40 % of the friction limit over a 3.5 m lane)."""
+    #: Speed cap during a deliberate lane change [m/s] (ours: lane_keeping swerves at
+    #: 7 m/s; faster lane changes overshoot into the border).
     lane_change_speed_mps: float = 8.0
-    """Speed cap during a deliberate lane change [m/s] (ours: lane_keeping swerves at
-    7 m/s; faster lane changes overshoot into the border)."""
+    #: Racing line: aim this far to the inside of a curve, measured from the road's middle,
+    #: across both lanes [m] (lane_ignoring; 0 = follow the lane).
     apex_shift_m: float = 0.0
-    """Racing line: aim this far to the inside of a curve, measured from the road's middle,
-    across both lanes [m] (lane_ignoring; 0 = follow the lane)."""
 
 
 _REL = "rel"  # value * exp(sd * z)
@@ -140,89 +146,62 @@ PARTICIPANT_SPREAD: dict[str, tuple[str, float, float, float]] = {
     "wander_m": (_REL, 0.25, 0.0, 1.2),
 }
 
-PRESETS: dict[str, HumanParams] = {
-    "pro": HumanParams(
-        reaction_s=0.7,  # Green 2000, fully expected
-        control_delay_s=0.1,
-        delay_compensation=1.0,
-        drift_compensation=0.7,
-        lookahead_s=0.45,
-        lookahead_min_m=3.5,
-        hazard_preview_m=60.0,
-        speed_factor=1.0,
-        lateral_accel_fraction=0.75,
-        brake_accel_fraction=0.6,
-        steer_noise=0.01,
-        throttle_noise=0.03,
-        wander_m=0.08,
-    ),
-    "intermediate": HumanParams(
-        reaction_s=1.0,
-        control_delay_s=0.2,
-        delay_compensation=0.85,
-        drift_compensation=0.5,
-        lookahead_s=0.40,
-        lookahead_min_m=3.2,
-        hazard_preview_m=50.0,
-        speed_factor=0.95,
-        lateral_accel_fraction=0.73,
-        brake_accel_fraction=0.55,
-        steer_noise=0.025,
-        throttle_noise=0.06,
-        wander_m=0.25,
-    ),
-    "beginner": HumanParams(
-        reaction_s=1.5,  # Green 2000, surprise
-        control_delay_s=0.3,
-        delay_compensation=0.8,
-        drift_compensation=0.25,
-        lookahead_s=0.32,
-        lookahead_min_m=3.0,
-        hazard_preview_m=45.0,
-        speed_factor=0.9,
-        lateral_accel_fraction=0.72,
-        brake_accel_fraction=0.5,
-        steer_noise=0.035,
-        throttle_noise=0.1,
-        wander_m=0.35,
-    ),
+PRESETS_FILE = Path(__file__).with_name("human_presets.toml")
+
+
+def _read_presets(path: Path) -> dict[str, HumanParams]:
+    """The skill presets of `path` (one table of HumanParams fields each); ValueError
+    naming the file and the field for an unknown field or a value that is not a number."""
+    known = {f.name for f in fields(HumanParams)}
+    presets = {}
+    for name, table in tomllib.loads(path.read_text()).items():
+        for key, value in table.items():
+            if key not in known:
+                raise ValueError(f"{path.name}: [{name}].{key}: not a HumanParams field")
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                raise ValueError(f"{path.name}: [{name}].{key}: must be a number, got {value!r}")
+        presets[name] = HumanParams(**{k: float(v) for k, v in table.items()})
+    return presets
+
+
+PRESETS: dict[str, HumanParams] = _read_presets(PRESETS_FILE)
+
+
+# The two manners side by side: field -> (aggressive, defensive); None keeps the driver's
+# value. Aggressive cuts in, closes gaps, pushes a neighbour toward its border and does not
+# yield; defensive keeps longer gaps, yields and keeps away from a neighbour.
+MANNERS: dict[str, tuple[float | None, float | None]] = {
+    "follow_gap_m": (5.0, 13.6),  # ours: 1.4 m bumper gap | highway-env DISTANCE_WANTED + 5 m
+    "follow_gain": (1.0, 0.4),  # ours: ~1 s time gap | 1 / highway-env LinearVehicle 2.5 s
+    "yield_behind_m": (6.0, 18.0),  # ours: half of lane_keeping's, it squeezes in | ours
+    "yield_ahead_m": (5.0, 15.0),
+    "keep_away_m": (0.0, 0.6),
+    "beside_speed_factor": (1.0, 0.9),
+    "push_m": (0.9, 0.0),  # ours, tuned: leaves ~1 m between the cars' sides
+    "cut_in_ahead_m": (12.0, 0.0),
+    "overtake_gap_m": (15.0, 0.0),
+    "lane_change_s": (3.0, None),  # ours: ~65 % of the friction limit
+    "lane_change_speed_mps": (9.5, None),
 }
+MANNER_SPEED_SCALE = (1.03, 0.93)  # times the driver's speed_factor (aggressive, defensive)
 
 
-def _aggressive(p: HumanParams) -> HumanParams:
-    """Cuts in, closes gaps, pushes a neighbour toward its border, does not yield."""
-    return replace(
-        p,
-        speed_factor=p.speed_factor * 1.03,
-        follow_gap_m=5.0,  # ours: 1.4 m bumper gap
-        follow_gain=1.0,  # ours: ~1 s time gap
-        yield_behind_m=6.0,  # ours: half of lane_keeping's, it squeezes in
-        yield_ahead_m=5.0,
-        keep_away_m=0.0,
-        beside_speed_factor=1.0,
-        push_m=0.9,  # ours, tuned: leaves ~1 m between the cars' sides
-        cut_in_ahead_m=12.0,
-        overtake_gap_m=15.0,
-        lane_change_s=3.0,  # ours: ~65 % of the friction limit
-        lane_change_speed_mps=9.5,
-    )
+def _manner(column: int) -> Callable[[HumanParams], HumanParams]:
+    """The behaviour of column `column` of MANNERS (0 aggressive, 1 defensive)."""
+
+    def apply(p: HumanParams) -> HumanParams:
+        values: dict[str, float] = {}
+        for name, pair in MANNERS.items():
+            value = pair[column]
+            if value is not None:
+                values[name] = value
+        return replace(p, speed_factor=p.speed_factor * MANNER_SPEED_SCALE[column], **values)
+
+    return apply
 
 
-def _defensive(p: HumanParams) -> HumanParams:
-    """Longer gaps, yields, keeps away from a neighbour, a lower speed factor."""
-    return replace(
-        p,
-        speed_factor=p.speed_factor * 0.93,
-        follow_gap_m=13.6,  # highway-env: DISTANCE_WANTED + 5 m
-        follow_gain=0.4,  # 1 / highway-env LinearVehicle TIME_WANTED 2.5 s
-        yield_behind_m=18.0,
-        yield_ahead_m=15.0,
-        keep_away_m=0.6,
-        beside_speed_factor=0.9,
-        push_m=0.0,
-        cut_in_ahead_m=0.0,
-        overtake_gap_m=0.0,
-    )
+_aggressive = _manner(0)
+_defensive = _manner(1)
 
 
 def _lane_ignoring(p: HumanParams) -> HumanParams:

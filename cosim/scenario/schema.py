@@ -202,7 +202,8 @@ class RewardConfig:
     smooth: float = _weight(0.1, "per step of smooth driving while moving")
     smooth_max_steer_change_deg: float = spec(
         1.0,
-        doc="a step is smooth if the road-wheel angle changed less than this",
+        doc="a step is smooth if the road-wheel angle changed less than this since the "
+        "step before (the car's wheel, not the raw action: docs/choices.md)",
         unit="deg",
         gt=0,
         le=45,

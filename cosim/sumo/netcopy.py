@@ -30,14 +30,10 @@ FORMAT_VERSION = 2  # bump when the copy algorithm changes: invalidates cached c
 DEFAULT_GAP_M = 100.0  # [m] free space between neighbouring copies by default
 MIN_GAP_M = 20.0  # [m] least gap accepted (convBoundary ignores lane widths)
 PLAIN_PRECISION = 6  # decimals of the plain-XML dump: never fewer than the net has
-_PLAIN_KINDS = ("nod", "edg", "con", "tll", "typ")
-_CFG_KEYS = {
-    "nod": "node-files",
-    "edg": "edge-files",
-    "con": "connection-files",
-    "tll": "tllogic-files",
-    "typ": "type-files",
-}
+# netconvert's plain-XML file kinds and the config key that loads each (node-files, ...)
+_PLAIN_FILES = {"nod": "node", "edg": "edge", "con": "connection", "tll": "tllogic", "typ": "type"}
+_PLAIN_KINDS = tuple(_PLAIN_FILES)
+_CFG_KEYS = {kind: f"{name}-files" for kind, name in _PLAIN_FILES.items()}
 
 
 @dataclass(frozen=True)

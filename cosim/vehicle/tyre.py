@@ -63,49 +63,38 @@ def require_range(
 class TyreParams:
     """Road friction and slip-curve shape of the SkyCar's four wheels (slips are unitless)."""
 
+    #: Friction coefficient at the extremum slip (paper: 0.3; our reading, docs/dynamics.md).
     mu_peak: float = 0.3
-    """Friction coefficient at the extremum slip (paper: 0.3; our reading, docs/dynamics.md)."""
+    #: Friction coefficient at and beyond the asymptote slip, i.e. sliding (paper: 0.25).
     mu_slide: float = 0.25
-    """Friction coefficient at and beyond the asymptote slip, i.e. sliding (paper: 0.25)."""
+    #: Longitudinal slip ratio of peak friction (paper: 0.4).
     forward_extremum_slip: float = 0.4
-    """Longitudinal slip ratio of peak friction (paper: 0.4)."""
+    #: Longitudinal slip ratio where friction reaches mu_slide (Unity default 0.8).
     forward_asymptote_slip: float = 0.8
-    """Longitudinal slip ratio where friction reaches mu_slide (Unity default 0.8)."""
+    #: Lateral slip (tangent of the slip angle) of peak friction (paper: 0.2).
     sideways_extremum_slip: float = 0.2
-    """Lateral slip (tangent of the slip angle) of peak friction (paper: 0.2)."""
+    #: Lateral slip where friction reaches mu_slide (Unity default 0.5).
     sideways_asymptote_slip: float = 0.5
-    """Lateral slip where friction reaches mu_slide (Unity default 0.5)."""
+    #: Unity ``stiffness`` multiplier of the front sideways curve (Unity default 1).
     front_sideways_stiffness: float = 1.0
-    """Unity ``stiffness`` multiplier of the front sideways curve (Unity default 1)."""
+    #: Unity ``stiffness`` multiplier of the rear sideways curve (ours: 1.1 so the front axle
+    #: saturates first and the car understeers at the limit instead of spinning).
     rear_sideways_stiffness: float = 1.1
-    """Unity ``stiffness`` multiplier of the rear sideways curve (ours: 1.1 so the front axle
-    saturates first and the car understeers at the limit instead of spinning)."""
+    #: Combined force demand above the peak friction ellipse, as a fraction, over which the
+    #: delivered force falls from the peak to the sliding ellipse (ours: smooth spin/lock onset).
     slide_onset_excess: float = 0.2
-    """Combined force demand above the peak friction ellipse, as a fraction, over which the
-    delivered force falls from the peak to the sliding ellipse (ours: smooth spin/lock onset)."""
+    #: Rolling resistance force / weight (ours: car tyre on asphalt, 0.010-0.015).
     rolling_resistance_coeff: float = 0.015
-    """Rolling resistance force / weight (ours: car tyre on asphalt, 0.010-0.015)."""
 
     def __post_init__(self) -> None:
         o = "TyreParams"
         require_range(o, "mu_peak", self.mu_peak, gt=0.0, le=2.0)
         require_range(o, "mu_slide", self.mu_slide, gt=0.0, le=self.mu_peak)
-        require_range(o, "forward_extremum_slip", self.forward_extremum_slip, gt=0.0, le=5.0)
-        require_range(
-            o,
-            "forward_asymptote_slip",
-            self.forward_asymptote_slip,
-            gt=self.forward_extremum_slip,
-            le=10.0,
-        )
-        require_range(o, "sideways_extremum_slip", self.sideways_extremum_slip, gt=0.0, le=5.0)
-        require_range(
-            o,
-            "sideways_asymptote_slip",
-            self.sideways_asymptote_slip,
-            gt=self.sideways_extremum_slip,
-            le=10.0,
-        )
+        for axis in ("forward", "sideways"):  # friction falls off past the peak's slip
+            extremum = getattr(self, f"{axis}_extremum_slip")
+            require_range(o, f"{axis}_extremum_slip", extremum, gt=0.0, le=5.0)
+            name = f"{axis}_asymptote_slip"
+            require_range(o, name, getattr(self, name), gt=extremum, le=10.0)
         require_range(o, "front_sideways_stiffness", self.front_sideways_stiffness, gt=0.0, le=10.0)
         require_range(o, "rear_sideways_stiffness", self.rear_sideways_stiffness, gt=0.0, le=10.0)
         require_range(o, "slide_onset_excess", self.slide_onset_excess, gt=0.0, le=10.0)

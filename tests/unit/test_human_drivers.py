@@ -17,6 +17,7 @@ from agents.drivers.human_params import (
     PARTICIPANT_SPREAD,
     PRESETS,
     HumanParams,
+    _read_presets,
     human_params_from_options,
     lane_keeping_params,
     participant_params,
@@ -286,12 +287,30 @@ def test_expected_drift() -> None:
     assert expected_drift_m(0.06, 0.0, 3.5) == 0.0  # standing: nothing to cancel
 
 
+@pytest.mark.parametrize(
+    ("text", "problem"),
+    [
+        ("[pro]\nreaction = 1.0\n", r"\[pro\]\.reaction: not a HumanParams field"),
+        ('[pro]\nreaction_s = "1"\n', r"\[pro\]\.reaction_s: must be a number"),
+    ],
+)
+def test_bad_presets_file_names_file_and_field(tmp_path: Path, text: str, problem: str) -> None:
+    path = tmp_path / "presets.toml"
+    path.write_text(text)
+    with pytest.raises(ValueError, match=f"presets.toml: {problem}"):
+        _read_presets(path)
+
+
 def test_human_params_fields_documented() -> None:
     src = Path(__file__).resolve().parents[2] / "agents" / "drivers" / "human_params.py"
     text = src.read_text()
+    lines = text.splitlines()
     for f in HumanParams.__dataclass_fields__:
-        assert f"    {f}: float = " in text
-        block = text.split(f"    {f}: float = ", 1)[1].split('"""', 2)[1]
+        at = lines.index(next(ln for ln in lines if ln.startswith(f"    {f}: float = ")))
+        doc = []  # the field's `#:` comment block just above it (Sphinx attribute docs)
+        while lines[at - 1 - len(doc)].startswith("    #: "):
+            doc.append(lines[at - 1 - len(doc)])
+        block = " ".join(doc)
         assert "[" in block and "(" in block, f"{f}: unit or source missing"
 
 
