@@ -169,6 +169,8 @@ def test_shipped_models_put_their_imitation_first() -> None:
     m = json.loads((sdir / "manifest.json").read_text())
     cur = read_stage(sdir)
     assert cur.imitation_steps == m["steps"]["imitation"] > 0
-    assert cur.imitation_source == "manifest.json" and len(cur.imitation_x) == 0
+    # shipped with the imitation logs: the warm-up's own episodes come first on the x axis
+    assert cur.imitation_source == "imitation.csv" and len(cur.imitation_x) > 0
+    assert cur.imitation_x.max() <= cur.imitation_steps
     assert cur.shipped_x == m["steps"]["imitation"] + m["evaluation"]["timesteps"]
     assert cur.timesteps.min() >= cur.imitation_steps

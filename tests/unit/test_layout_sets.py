@@ -114,5 +114,14 @@ def test_selection_on_zoo_test_courses_is_refused() -> None:
 def test_models_say_which_set_selected_the_shipped_weights(capsys) -> None:
     assert main(["models"]) == 0
     out = capsys.readouterr().out
-    # the shipped models predate the validation set: said plainly
-    assert "weights selected on scenarios/stage1_blue_solo.toml (no selection record" in out
+    lines = out.splitlines()
+    said = {lines[i - 2].split()[0]: ln for i, ln in enumerate(lines) if "weights selected" in ln}
+    # the four stages were retrained with validation selection
+    for stage in ("stage1", "stage2", "stage3", "stage4"):
+        assert f"selected on validation layouts of scenarios/validation/{stage}_val.toml" in (
+            said[stage]
+        )
+    # the no-caring pair predates the validation set: said plainly
+    assert "weights selected on scenarios/stage3_unidirectional.toml (no selection record" in (
+        said["stage3_nocaring"]
+    )
