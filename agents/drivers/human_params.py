@@ -189,13 +189,15 @@ MANNER_SPEED_SCALE = (1.03, 0.93)  # times the driver's speed_factor (aggressive
 def _manner(column: int) -> Callable[[HumanParams], HumanParams]:
     """The behaviour of column `column` of MANNERS (0 aggressive, 1 defensive)."""
 
+    values: dict[str, float] = {}
+    for name, pair in MANNERS.items():
+        value = pair[column]
+        if value is not None:
+            values[name] = value
+    scale = MANNER_SPEED_SCALE[column]
+
     def apply(p: HumanParams) -> HumanParams:
-        values: dict[str, float] = {}
-        for name, pair in MANNERS.items():
-            value = pair[column]
-            if value is not None:
-                values[name] = value
-        return replace(p, speed_factor=p.speed_factor * MANNER_SPEED_SCALE[column], **values)
+        return replace(p, speed_factor=p.speed_factor * scale, **values)
 
     return apply
 

@@ -92,8 +92,7 @@ class _LocalPool:
     def __init__(self, batch: RaceBatch):
         self.ctx = mp.get_context("spawn")
         self.queue = TaskQueue(batch.tasks)
-        self.cells, self.workers, self.out_dir = batch.cells, batch.workers, batch.out_dir
-        self.on_row = batch.on_row
+        self.batch = batch
         self.left = len(batch.tasks)
         self.pool: list[_Worker] = []
         self.started = 0
@@ -105,7 +104,7 @@ class _LocalPool:
 
         self.started += 1
         parent, child = self.ctx.Pipe(duplex=True)
-        proc = self.ctx.Process(target=worker_main, args=(child, self.started, self.out_dir),
+        proc = self.ctx.Process(target=worker_main, args=(child, self.started, self.batch.out_dir),
                                 name=f"coopdrive-eval-{self.started}", daemon=True)  # fmt: skip
         proc.start()
         child.close()  # only the worker holds its end: its death closes the pipe
@@ -115,7 +114,7 @@ class _LocalPool:
         """A race of `w` is done (ok or failed for good): hand its row on."""
         w.task = None
         self.left -= 1
-        self.on_row(row)
+        self.batch.on_row(row)
 
     def died(self, w: _Worker) -> None:
         """`w` exited: retry its race (or record it as failed), give up on idle deaths."""
@@ -125,12 +124,12 @@ class _LocalPool:
         code = w.proc.exitcode
         if w.task is None:
             self.idle_deaths += 1
-            if self.idle_deaths > 2 * self.workers:
+            if self.idle_deaths > 2 * self.batch.workers:
                 raise SimulationError(f"evaluation workers keep exiting at start (exit "
                                       f"status {code}); nothing to retry")  # fmt: skip
         elif not self.queue.retry(w.task):
             task, w.task = w.task, None
-            self.finish(w, failed_row(self.cells[task[0]], task, f"worker process died (exit "
+            self.finish(w, failed_row(self.batch.cells[task[0]], task, f"worker process died (exit "
                         f"status {code}) on each of {MAX_TRIES} tries"))  # fmt: skip
 
     def hand_out(self) -> None:
@@ -140,7 +139,7 @@ class _LocalPool:
             if task is None:
                 continue
             try:
-                w.conn.send((self.cells[task[0]], task[1], task[2]))
+                w.conn.send((self.batch.cells[task[0]], task[1], task[2]))
                 w.task, w.last_cell = task, task[0]
             except (BrokenPipeError, OSError):  # it just died idle: its sentinel says so
                 self.queue.by_cell[task[0]].appendleft(task)
@@ -162,7 +161,7 @@ class _LocalPool:
                 if row.get("status") == "error":
                     w.task = None
                     if not self.queue.retry(task):
-                        self.finish(w, failed_row(self.cells[task[0]], task, row["error"]))
+                        self.finish(w, failed_row(self.batch.cells[task[0]], task, row["error"]))
                 else:
                     self.finish(w, row)
             elif w.proc.sentinel in ready and not w.conn.poll():
@@ -170,13 +169,13 @@ class _LocalPool:
 
     def run(self) -> None:
         """Until every task has a row; workers replaced as they die."""
-        for _ in range(min(self.workers, self.left)):
+        for _ in range(min(self.batch.workers, self.left)):
             self.spawn()
         while self.left:
             self.hand_out()
             self.collect()
             busy = sum(w.task is not None for w in self.pool)
-            while len(self.pool) < min(self.workers, len(self.queue) + busy):
+            while len(self.pool) < min(self.batch.workers, len(self.queue) + busy):
                 self.spawn()
 
 
