@@ -43,6 +43,7 @@ from agents.training.model import (
 from agents.training.stage_eval import EVAL_SEED_OFFSET, StageEvaluation
 from agents.training.vec_env import BatchedVecEnv
 from cosim.scenario.loader import load_scenario
+from cosim.scene.courses import in_one_process
 from cosim.world.checks import observation_layout
 
 REPO_ROOT = Path(__file__).resolve().parents[2]  # the checkout (manifests name paths from it)
@@ -149,7 +150,9 @@ class CurriculumRunner:
         seed = self.cfg.seed + 1000 * index
         partners = self._partner_policies(stage)
         train_cfg = with_policies(load_scenario(stage.scenario), partners)
-        env = BatchedVecEnv(train_cfg, self.cfg.n_worlds, stage.learners, seed=seed)
+        # the imitation warm-up needs its worlds in this process (one course at a time)
+        one = in_one_process(train_cfg) if self.cfg.uses_imitation else train_cfg
+        env = BatchedVecEnv(one, self.cfg.n_worlds, stage.learners, seed=seed)
         state = self._load_state(sdir)
         ppo = self.cfg.ppo_for(stage)
         outcome = StageOutcome(True)
@@ -168,6 +171,10 @@ class CurriculumRunner:
                     env = self.make_ppo_env(
                         stage.scenario, partners, self.cfg.n_worlds, stage.learners, seed
                     )
+                    model.set_env(env)
+                elif one is not train_cfg:  # PPO on several courses at once again
+                    env.close()
+                    env = BatchedVecEnv(train_cfg, self.cfg.n_worlds, stage.learners, seed=seed)
                     model.set_env(env)
                 if ppo.reward_scale != 1.0:  # PPO only: imitation has no reward
                     env = ScaledReward(env, ppo.reward_scale)

@@ -4,10 +4,11 @@ Each iteration drives the batched worlds with a mix of expert and policy actions
 expert's share falls from 1 to 0 over `expert_iterations`), labels every visited state
 with the expert's action, and fits the actor's mean to the aggregated labels (MSE).
 Executed actions get a little Gaussian noise (`action_noise`, the DART idea) so that the
-data also holds the recoveries from small mistakes. It stops early once the policy's
-own episodes end crash-free often enough, and keeps the iterate whose own episodes were
-cleanest (DAgger iterates can swing). Only the actor is trained here; PPO's value
-function is warmed up afterwards.
+data also holds the recoveries from small mistakes. On a scenario that draws its course
+per episode (the track zoo), every iteration starts on a newly drawn course. It stops
+early once the policy's own episodes end crash-free often enough, and keeps the iterate
+whose own episodes were cleanest (DAgger iterates can swing). Only the actor is trained
+here; PPO's value function is warmed up afterwards.
 
 A stop request (Ctrl-C, SIGTERM) is honoured within one env step or one minibatch: the
 run saves its state (`agents.training.dagger_state`) and returns; called again with the
@@ -134,6 +135,8 @@ class _Dagger:
         beta = self.beta()
         if self.obs is None:
             self.obs = env.reset()
+            if self.panel.world is not env.core.world:  # a new course: new worlds
+                self.panel = ExpertPanel(env.core.world, env.core.slot)
         while p.step_in_iteration < cfg.steps_per_iteration:
             if stop():
                 return False
@@ -258,6 +261,8 @@ def run_dagger(
         )
         p.iteration += 1
         p.phase, p.step_in_iteration, p.episodes, p.clean = "collect", 0, 0, 0
+        if env.core.course_per_reset:  # a course drawn per episode: a new one per iteration
+            run.obs = None
         if done:
             break
         if state_file is not None and p.iteration <= cfg.iterations:  # survives a kill -9

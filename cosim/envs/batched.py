@@ -29,7 +29,13 @@ from cosim.envs.common import (
     vehicle_info,
 )
 from cosim.scenario.schema import ScenarioConfig
-from cosim.scene.courses import episode_course_seed, is_distribution, with_course, world_course_seed
+from cosim.scene.courses import (
+    draws_per_episode,
+    episode_course_seed,
+    is_distribution,
+    with_course,
+    world_course_seed,
+)
 from cosim.world.batch import WorldBatch
 
 
@@ -52,6 +58,8 @@ class BatchedCore:
     ):  # fmt: skip
         """`cfg` validated already (the envs and the VecEnv load files with `as_config`)."""
         self._course_cfg = cfg if is_distribution(cfg) else None  # draws its course
+        #: True when every full reset moves all worlds to a newly drawn course
+        self.course_per_reset = draws_per_episode(cfg)
         if self._course_cfg is not None and cfg.track.generator.draw == "world":
             cfg = with_course(cfg, world_course_seed(cfg, course_index))
         self.trainees = trainee_names(trainees)

@@ -91,3 +91,18 @@ def resolve_generator(cfg: ScenarioConfig) -> ScenarioConfig:
     if g is None:
         return cfg
     return with_course(cfg, g.seed if g.seed is not None else world_course_seed(cfg, 0))
+
+
+def in_one_process(cfg: ScenarioConfig) -> ScenarioConfig:
+    """`cfg` with ``courses_at_once = 1``: every world in this process, on one course (the
+    imitation warm-up needs its worlds here; it redraws the course per iteration)."""
+    g = cfg.track.generator
+    if g is None or g.courses_at_once == 1:
+        return cfg
+    return replace(cfg, track=replace(cfg.track, generator=replace(g, courses_at_once=1)))
+
+
+def draws_per_episode(cfg: ScenarioConfig) -> bool:
+    """True when the scenario moves to a new course at every full reset."""
+    g = cfg.track.generator
+    return is_distribution(cfg) and g is not None and g.draw == "episode"
