@@ -213,11 +213,12 @@ def test_out_that_is_a_file_is_rejected(tmp_path, capsys) -> None:
 def test_models_shows_imitation_only_beside_the_shipped_weights(capsys) -> None:
     # the same evaluation before any PPO update (evals.csv's step-0 row for manifests that
     # predate start_evaluation): stage 3's PPO took validation from 70 to 90 %, the
-    # no-caring stage 3 (an older run) from 60 to 100 %
+    # no-caring stage 3 (the same imitated start) from 70 to 80 %
     assert main(["models"]) == 0
     lines = capsys.readouterr().out.splitlines()
     same = {lines[i - 1].split()[0]: ln for i, ln in enumerate(lines) if "same evaluation" in ln}
     assert set(same) >= {"stage1", "stage2", "stage3", "stage4"}
     assert "imitation only (PPO step 0) 70 % crash-free" in same["stage3"]
     assert "shipped (PPO step 300000) 90 %" in same["stage3"]
-    assert "imitation only (PPO step 0) 60 % crash-free" in same["stage3_nocaring"]
+    assert "imitation only (PPO step 0) 70 % crash-free" in same["stage3_nocaring"]
+    assert "shipped (PPO step 400000) 80 %" in same["stage3_nocaring"]

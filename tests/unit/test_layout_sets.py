@@ -116,12 +116,35 @@ def test_models_say_which_set_selected_the_shipped_weights(capsys) -> None:
     out = capsys.readouterr().out
     lines = out.splitlines()
     said = {lines[i - 2].split()[0]: ln for i, ln in enumerate(lines) if "weights selected" in ln}
-    # the four stages were retrained with validation selection
-    for stage in ("stage1", "stage2", "stage3", "stage4"):
-        assert f"selected on validation layouts of scenarios/validation/{stage}_val.toml" in (
+    # every stage model, the no-caring pair included, was selected on validation layouts
+    for stage in ("stage1", "stage2", "stage3", "stage4", "stage3_nocaring", "stage4_nocaring"):
+        val = stage.removesuffix("_nocaring")
+        assert f"selected on validation layouts of scenarios/validation/{val}_val.toml" in (
             said[stage]
         )
-    # the no-caring pair predates the validation set: said plainly
-    assert "weights selected on scenarios/stage3_unidirectional.toml (no selection record" in (
-        said["stage3_nocaring"]
+
+
+def test_models_say_plainly_when_a_manifest_has_no_selection_record(
+    tmp_path, monkeypatch, capsys
+) -> None:
+    """A model made before validation layouts existed names its evaluation scenario and
+    says that the test layouts picked it; its imitation-only row comes from evals.csv."""
+    import json
+
+    import agents.policy_io as pio
+
+    folder = tmp_path / "old"
+    folder.mkdir()
+    (folder / "policy.npz").write_bytes(b"")
+    (folder / "manifest.json").write_text(
+        json.dumps({"trainee": "red", "eval_scenario": "scenarios/stage3_unidirectional.toml",
+                    "evaluation": {"crash_free": 1.0, "laps": 20, "timesteps": 200000}})
+    )  # fmt: skip
+    (folder / "evals.csv").write_text(
+        "stage,timesteps,crash_free,mean_lap_time_s\nold,0,0.6,73.4\nold,200000,1.0,69.6\n"
     )
+    monkeypatch.setattr(pio, "shipped_models", lambda: {"old": folder / "policy.npz"})
+    assert main(["models"]) == 0
+    out = capsys.readouterr().out
+    assert "weights selected on scenarios/stage3_unidirectional.toml (no selection record" in out
+    assert "imitation only (PPO step 0) 60 % crash-free, lap 73.40 s" in out
