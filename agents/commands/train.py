@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import argparse
+import json
 import shutil
 import signal
 import sys
@@ -81,9 +82,11 @@ def ship(out: Path, names: list[str]) -> list[Path]:
     return shipped
 
 
-def check_can_ship() -> None:
-    """ConfigError unless agents/models/ lies in a source checkout (never site-packages)."""
+def check_can_ship(curriculum: Path | None, stages: list[str]) -> None:
+    """ConfigError unless agents/models/ lies in a source checkout (never site-packages)
+    and no stage would replace a shipped model that another curriculum trained."""
     from agents.policy_io import MODELS_DIR
+    from agents.training.curriculum import REPO_ROOT
     from cosim.catalog import is_source_checkout
 
     if not is_source_checkout(MODELS_DIR):
@@ -92,6 +95,16 @@ def check_can_ship() -> None:
             f"{MODELS_DIR} is an installed package; train without --ship and pass the "
             "policy file as model_path"
         )  # fmt: skip
+    for name in stages:
+        manifest = MODELS_DIR / name / "manifest.json"
+        if not manifest.is_file():
+            continue
+        theirs = json.loads(manifest.read_text()).get("curriculum")
+        if theirs and curriculum and (REPO_ROOT / theirs).resolve() != Path(curriculum).resolve():
+            raise ConfigError(
+                "command line", "--ship", f"agents/models/{name}/ holds the model of {theirs}; "
+                "rename this curriculum's stage or move that folder first"
+            )  # fmt: skip
 
 
 def ppo_env_factory(args: argparse.Namespace, n_worlds: int) -> Callable[..., Any] | None:
@@ -136,7 +149,7 @@ def run(args: argparse.Namespace) -> int:
 
     cfg = load_curriculum(args.curriculum)
     if args.ship:
-        check_can_ship()
+        check_can_ship(cfg.file, [st.name for st in cfg.stages])
     make_ppo_env = ppo_env_factory(args, cfg.n_worlds)
     n = len(cfg.stages)
     if not 1 <= args.stage <= n:

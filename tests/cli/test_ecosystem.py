@@ -53,6 +53,27 @@ def test_ship_refused_outside_a_checkout(tmp_path, monkeypatch, capsys) -> None:
     assert not (tmp_path / "t").exists()
 
 
+def test_ship_refuses_to_replace_another_curriculums_models(tmp_path, capsys) -> None:
+    """A copy of the paper's curriculum (stages stage1..4) must not overwrite the shipped
+    models of scenarios/curriculum.toml; the zoo curriculum's stages have their own names."""
+    from conftest import REPO
+
+    from agents.training.config import load_curriculum
+
+    scen = (REPO / "scenarios").as_posix()
+    text = (REPO / "scenarios" / "curriculum.toml").read_text()
+    copy = tmp_path / "my_curriculum.toml"
+    copy.write_text(text.replace('"training/', f'"{scen}/training/').replace(
+        '"validation/', f'"{scen}/validation/'))  # fmt: skip
+    assert main(["train", str(copy), "--ship", "--out", str(tmp_path / "t")]) == 2
+    err = capsys.readouterr().err
+    assert "--ship" in err
+    assert "agents/models/stage1/ holds the model of scenarios/curriculum.toml" in err
+    assert not (tmp_path / "t").exists()
+    names = [s.name for s in load_curriculum(REPO / "scenarios" / "curriculum_dist.toml").stages]
+    assert names == ["dist_stage1", "dist_stage2", "dist_stage3", "dist_stage4"]
+
+
 def test_delay_needs_gui_and_quiet_flag(capsys) -> None:
     assert main(["run", "stage1_blue_solo", "--delay", "50"]) == 2
     assert "--delay: only applies with --gui" in capsys.readouterr().err
