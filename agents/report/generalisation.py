@@ -9,6 +9,7 @@ from agents.report.human_tables import cooperated
 from agents.report.tables import Table, clean, fmt_rate
 
 PREFIX = "gen_"
+DIST = "_dist"  # the same condition with the zoo-trained models (dist_stage*), same goal
 GOALS = {  # the goals (accidents unless said), shown beside ours
     "gen_courses_two_way": "<= 5 %",
     "gen_boxes_anywhere": "<= 5 %",
@@ -38,7 +39,7 @@ def generalisation_table(rs: ResultSet) -> Table:
         coop = sum(map(cooperated, races))
         rows.append([f"`{lb}`", str(n), fmt_rate(acc, n), fmt_rate(done, len(av)),
                      fmt_rate(ok, len(av)), fmt_rate(coop, n) if humans else "-",
-                     GOALS.get(lb, "-")])  # fmt: skip
+                     GOALS.get(lb.removesuffix(DIST), "-")])  # fmt: skip
         csv_rows.append([lb, n, acc, len(av), done, ok, coop if humans else None])
     return Table(
         "generalisation",

@@ -517,6 +517,7 @@ def test_generalisation_table_and_section(tmp_path: Path) -> None:
     from agents.report.generalisation import generalisation_table
 
     rows = two_av("gen_courses_two_way", 4, 1, 1, 0)
+    rows += two_av("gen_courses_two_way_dist", 2, 0, 0, 0)
     rows += [
         row("gen_humans", i, [rec("red", 70.0, crashes=int(i == 0)), rec("h", 80.0, kind="human")])
         for i in range(2)
@@ -529,5 +530,6 @@ def test_generalisation_table_and_section(tmp_path: Path) -> None:
     assert by["`gen_courses_two_way`"][4].endswith("(7/8)")  # one crashed AV lap of 8
     assert by["`gen_courses_two_way`"][5] == "-"
     assert by["`gen_humans`"][5].endswith("(1/2)")
+    assert by["`gen_courses_two_way_dist`"][6] == by["`gen_courses_two_way`"][6] == "<= 5 %"
     text = build_report(rs, tmp_path / "out").read_text()
     assert "## 8. Generalisation" in text and "Beyond the paper" not in text
