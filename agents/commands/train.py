@@ -4,7 +4,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 import shutil
 import signal
 import sys
@@ -85,7 +84,7 @@ def ship(out: Path, names: list[str]) -> list[Path]:
 def check_can_ship(curriculum: Path | None, stages: list[str]) -> None:
     """ConfigError unless agents/models/ lies in a source checkout (never site-packages)
     and no stage would replace a shipped model that another curriculum trained."""
-    from agents.policy_io import MODELS_DIR
+    from agents.policy_io import MODELS_DIR, read_manifest
     from agents.training.curriculum import REPO_ROOT
     from cosim.catalog import is_source_checkout
 
@@ -96,10 +95,7 @@ def check_can_ship(curriculum: Path | None, stages: list[str]) -> None:
             "policy file as model_path"
         )  # fmt: skip
     for name in stages:
-        manifest = MODELS_DIR / name / "manifest.json"
-        if not manifest.is_file():
-            continue
-        theirs = json.loads(manifest.read_text()).get("curriculum")
+        theirs = read_manifest(MODELS_DIR / name / "policy.npz").get("curriculum")
         if theirs and curriculum and (REPO_ROOT / theirs).resolve() != Path(curriculum).resolve():
             raise ConfigError(
                 "command line", "--ship", f"agents/models/{name}/ holds the model of {theirs}; "

@@ -90,8 +90,7 @@ class BatchedCore:
         With ``draw = "episode"`` all B worlds move to a course drawn from `seed` (the
         worlds share one SUMO network, so a course changes only here, not per world).
         """
-        g = self._course_cfg.track.generator if self._course_cfg is not None else None
-        if g is not None and g.draw == "episode":
+        if self.course_per_reset and self._course_cfg is not None:
             rng = np.random.default_rng(seed)
             cfg = with_course(self._course_cfg, episode_course_seed(self._course_cfg, rng))
             if cfg.track.net != self.cfg.track.net:
