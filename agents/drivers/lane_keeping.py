@@ -19,7 +19,12 @@ the same (steer, throttle) interface as the AVs.
   friction holds on the change's own bend added to the lines' (so lane changes in curves
   slow down); with another vehicle within `company_m`, also no faster than
   `swerve_speed_mps` until the car is back on its line.
-- **Throttle**: proportional on the speed error, negative = brake.
+- **Yielding**: while the other lane is occupied beside it (its centre or its drivable
+  line), the car holds back from a lane change it has not yet begun (begun = the car
+  itself a third of the way over) and stops `hold_short_m` before the box, far enough to
+  change lanes from standstill once the other car has passed.
+- **Throttle**: proportional on the speed error, negative = brake, limited to what
+  `grip_fraction` of the friction ellipse leaves beside the cornering in use.
 
 `ideal_lap_s` is the plan's friction-limited ideal lap (standing start, accelerating at the
 drive limit): the yardstick its lap times are judged against.
@@ -73,6 +78,13 @@ class LaneKeepingParams:
     follow_gain: float = 0.5  # speed added per m of gap beyond follow_gap_m [1/s]
     yield_behind_m: float = 12.0  # other-lane vehicle this far behind blocks a swerve [m]
     yield_ahead_m: float = 10.0  # ... or this far ahead [m]
+    # a car held back from a swerve stops this far before the box's centre [m]: room to
+    # change lanes from standstill once the other lane clears (5 m hit the box)
+    hold_short_m: float = 12.0
+    # share of the peak friction ellipse that braking or driving plus the cornering in use
+    # may take [-]; 0 = no cap. The speed error's full brake (4 m/s^2 > mu g = 2.9 m/s^2 on
+    # the paper's tyres) locks the wheels in a bend and slides the car into the border
+    grip_fraction: float = 0.9
 
     @classmethod
     def from_options(cls, options: Mapping[str, Any]) -> LaneKeepingParams:
@@ -165,7 +177,11 @@ class LaneKeepingDriver:
         for s_o, d_o in view.others_sd:
             i = self._index(s_o)
             centre = float(t.lane_offsets_m[self._other, i])
-            beside = abs(d_o - centre) < float(t.lane_widths_m[self._other, i]) / 2.0 + 0.5
+            half = float(t.lane_widths_m[self._other, i]) / 2.0
+            # on the other lane: near its centre or its drivable line (which cuts sharp
+            # corners up to the lane's edge)
+            line = float(self._other_d[i])
+            beside = min(abs(d_o - centre), abs(d_o - line)) < half + 0.5
             if beside and -self.p.yield_behind_m < s_o - view.s_m < self.p.yield_ahead_m:
                 return True
         return False
@@ -192,10 +208,13 @@ class LaneKeepingDriver:
         # hold back from a lane change while the other lane is occupied beside us
         self._held = set()
         if self._boxes and self._other_lane_busy(view):
-            for b in self._boxes:
-                started = _blend(b - view.s_m, p.swerve_before_m, p.swerve_after_m) > 0.3
-                if not started:
-                    self._held.add(b)
+            # a lane change is under way once the car itself is a third of the way over
+            # (not where the plan's ramp is: a held car reaches the ramp standing still)
+            i = self._index(view.s_m)
+            gap = float(self._other_d[i] - self._own_d[i])
+            moved = (view.d_m - float(self._own_d[i])) / gap if abs(gap) > 1e-6 else 0.0
+            if moved < 0.3:
+                self._held.update(self._boxes)
         ld = p.lookahead_min_m + p.lookahead_s * v
         s_t = view.s_m + ld
         d_t = self.target_offset(s_t, view)
@@ -215,12 +234,25 @@ class LaneKeepingDriver:
         if self._boxes:
             v_target = min(v_target, self._swerve_cap(view.s_m))
         for b in self._held:  # stop short of a box we may not pass yet
-            room = max(0.0, b - view.s_m - 5.0)
+            room = max(0.0, b - view.s_m - p.hold_short_m)
             a_b = p.brake_accel_fraction * self.ctx.params.tyre.mu_peak * G_MPS2
             v_target = min(v_target, math.sqrt(2.0 * a_b * room))
         v_target = min(v_target, self._lead_speed_cap(view, v))
         throttle = float(np.clip(p.speed_gain * (v_target - v), -1.0, 1.0))
+        if p.grip_fraction > 0.0:
+            throttle = self._grip_capped(throttle, v, float(st[dynamics.YAW_RATE]))
         return steer, throttle
+
+    def _grip_capped(self, throttle: float, v: float, yaw_rate: float) -> float:
+        """`throttle` limited to the longitudinal force that `grip_fraction` of the peak
+        friction ellipse leaves beside the cornering in use (v * yaw rate)."""
+        cp = self.ctx.params
+        mu_g = self.p.grip_fraction * cp.tyre.mu_peak * G_MPS2
+        a_lat = abs(v * yaw_rate)
+        a_long = math.sqrt(max(0.0, mu_g * mu_g - a_lat * a_lat))
+        force = cp.max_brake_force_n if throttle < 0.0 else cp.max_drive_force_n
+        cap = a_long * cp.mass_kg / max(force, 1e-9)
+        return float(np.clip(throttle, -cap, cap))
 
     def _company(self, view: DriverView) -> bool:
         """True if another vehicle is within `company_m` along the road (then lane changes
