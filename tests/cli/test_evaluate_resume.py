@@ -112,6 +112,8 @@ def uninterrupted(whole) -> set[tuple]:
     return {outcome(r) for r in complete_rows(whole)}
 
 
+# slow (22 s): the one-kill test below stays in the default suite
+@pytest.mark.slow
 def test_killed_twice_and_rerun_gives_the_uninterrupted_races(
     matrix, uninterrupted, tmp_path
 ) -> None:

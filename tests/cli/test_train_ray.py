@@ -172,6 +172,8 @@ def test_bad_backend_flags_exit_2(tmp_path, capsys) -> None:
     assert not (tmp_path / "a").exists() and not (tmp_path / "b").exists()
 
 
+# slow (25 s: a local Ray cluster per run): the default suite keeps to ~5 min
+@pytest.mark.slow
 def test_ctrl_c_saves_and_leaves_no_worker(tmp_path) -> None:
     """Ctrl-C in a terminal (SIGINT to the trainer's whole process group, its own local
     Ray included): exit 130, checkpoint saved, actors gone."""
