@@ -150,8 +150,13 @@ class CurriculumRunner:
         seed = self.cfg.seed + 1000 * index
         partners = self._partner_policies(stage)
         train_cfg = with_policies(load_scenario(stage.scenario), partners)
-        # the imitation warm-up needs its worlds in this process (one course at a time)
-        one = in_one_process(train_cfg) if self.cfg.uses_imitation else train_cfg
+        # the imitation warm-up needs its worlds in this process (one course at a time);
+        # a stage resumed past it (checkpoint or imitation result saved) goes to PPO's
+        past_imitation = self.resume and any(
+            (sdir / f).exists() for f in ("checkpoint.zip", "imitation.zip")
+        )
+        imitating = self.cfg.uses_imitation and not past_imitation
+        one = in_one_process(train_cfg) if imitating else train_cfg
         env = BatchedVecEnv(one, self.cfg.n_worlds, stage.learners, seed=seed)
         state = self._load_state(sdir)
         ppo = self.cfg.ppo_for(stage)
