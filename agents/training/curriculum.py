@@ -152,10 +152,7 @@ class CurriculumRunner:
         train_cfg = with_policies(load_scenario(stage.scenario), partners)
         # the imitation warm-up needs its worlds in this process (one course at a time);
         # a stage resumed past it (checkpoint or imitation result saved) goes to PPO's
-        past_imitation = self.resume and any(
-            (sdir / f).exists() for f in ("checkpoint.zip", "imitation.zip")
-        )
-        imitating = self.cfg.uses_imitation and not past_imitation
+        imitating = self.cfg.uses_imitation and self._saved_start(sdir) is None
         one = in_one_process(train_cfg) if imitating else train_cfg
         env = BatchedVecEnv(one, self.cfg.n_worlds, stage.learners, seed=seed)
         state = self._load_state(sdir)
@@ -194,6 +191,16 @@ class CurriculumRunner:
         self._write_manifest(stage, sdir, partners, state, model)
         return StageOutcome(False)
 
+    def _saved_start(self, sdir: Path) -> tuple[Path, str] | None:
+        """The saved model --resume continues stage folder `sdir` from (the PPO checkpoint,
+        else the imitation result) and its log line; None: nothing to resume."""
+        if self.resume:
+            for name, what in (("checkpoint.zip", "resumed at {} PPO steps"),
+                               ("imitation.zip", "imitation done")):  # fmt: skip
+                if (sdir / name).exists():
+                    return sdir / name, what
+        return None
+
     def _warm_start(
         self,
         stage: StageConfig,
@@ -207,14 +214,15 @@ class CurriculumRunner:
         or a new one (previous stage's weights, then the DAgger warm-up unless the
         curriculum is pure PPO). None if a stop request interrupted the imitation (its
         state is saved in ``imitation_state.pt`` for --resume)."""
-        ckpt, imitation_zip = sdir / "checkpoint.zip", sdir / "imitation.zip"
+        imitation_zip = sdir / "imitation.zip"
         dagger_file = sdir / "imitation_state.pt"
-        for path, what in ((ckpt, "resumed at {} PPO steps"), (imitation_zip, "imitation done")):
-            if self.resume and path.exists():
-                model = WarmupPPO.load(path, env=env, device="cpu")
-                model.critic_warmup_updates = self.cfg.ppo_for(stage).critic_warmup_updates
-                self.log(f"{stage.name}: {what.format(model.num_timesteps)}, loaded {path.name}")
-                return model
+        saved = self._saved_start(sdir)
+        if saved is not None:
+            path, what = saved
+            model = WarmupPPO.load(path, env=env, device="cpu")
+            model.critic_warmup_updates = self.cfg.ppo_for(stage).critic_warmup_updates
+            self.log(f"{stage.name}: {what.format(model.num_timesteps)}, loaded {path.name}")
+            return model
         model = make_model(env, self.cfg.ppo_for(stage), seed, self.out / "tensorboard")
         if init is not None:
             layout = observation_layout(load_scenario(stage.scenario))

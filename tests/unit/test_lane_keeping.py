@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import pytest
-from conftest import SCENARIOS, STAGE1, STAGE2_RED
+from conftest import SCENARIOS, STAGE1, STAGE2_RED, write_scenario
 
 from agents.drivers.lane_keeping import G_MPS2, LaneKeepingParams, make_lane_keeping
 from agents.runs.races import run_races
@@ -46,20 +46,15 @@ def test_twenty_races_per_lane_without_a_crash(scenario) -> None:
     assert len({r.seed for r in recs}) == 20
 
 
-BASE = (SCENARIOS / "base_urban_track.toml").as_posix()
-
-
 def _pair_scenario(folder, boxes: list[tuple[str, float]]):
     """Two lane_keeping cars abreast on the urban track with boxes at fixed places."""
     placed = "".join(f'[[obstacles.placements]]\nlane = "{ln}"\ns_m = {s}\n' for ln, s in boxes)
-    path = folder / "pair.toml"
-    path.write_text(
-        f'extends = "{BASE}"\nname = "pair"\ndescription = "pair"\n'
-        f'[obstacles]\nmode = "fixed"\n{placed}'
+    body = (
+        f'name = "pair"\ndescription = "pair"\n[obstacles]\nmode = "fixed"\n{placed}'
         '[[vehicles]]\nname = "blue"\nlane = "right"\ndriver = "lane_keeping"\n'
         '[[vehicles]]\nname = "red"\nlane = "left"\ndriver = "lane_keeping"\n'
     )
-    return path
+    return write_scenario(folder, SCENARIOS / "base_urban_track.toml", body, "pair.toml")
 
 
 @pytest.mark.parametrize(
