@@ -30,7 +30,7 @@ from agents.training.dagger_state import (
     save_snapshot,
 )
 
-IMITATION_ITERATIONS, STEPS_PER_ITERATION, WORLDS = 3, 200, 4
+IMITATION_ITERATIONS, STEPS_PER_ITERATION, WORLDS = 3, 400, 4
 
 
 def signal_curriculum(folder: Path) -> Path:
@@ -74,7 +74,7 @@ def train(cfg: Path, out: Path, *extra: str, stop_after: str | None = None, sig=
             break
         seen.append(line)
         if stop_after is not None and latency is None and stop_after in line:
-            time.sleep(0.5)  # well inside the phase, not at its boundary
+            time.sleep(0.1)  # inside the phase, not at its boundary
             t_sig = time.monotonic()
             proc.send_signal(sig)
             proc.wait(timeout=120)
@@ -92,20 +92,22 @@ def test_sigint_in_imitation_and_sigterm_in_ppo_resume_to_the_end(tmp_path: Path
     cfg = signal_curriculum(tmp_path)
     out = tmp_path / "out"
     sdir = out / "stage1"
-    # 1. Ctrl-C in the second DAgger iteration
+    # 1. Ctrl-C once the first DAgger iteration is done (it lands in the second, or in the
+    # third when the machine is fast: the stderr line reaches the test late)
     rc, err, latency = train(cfg, out, stop_after="imitation 1/", sig=signal.SIGINT)
     assert rc == 130, err
     assert latency is not None and latency < 15, latency  # saved within seconds
     assert "state saved" in err and "--resume" in err
     assert (sdir / "imitation_state.pt").exists() and not (sdir / "imitation.zip").exists()
     saved = load_snapshot(sdir / "imitation_state.pt").progress
-    assert saved.iteration == 2 and saved.env_steps > STEPS_PER_ITERATION * WORLDS
+    assert 2 <= saved.iteration <= IMITATION_ITERATIONS, saved
+    assert saved.env_steps > (saved.iteration - 1) * STEPS_PER_ITERATION * WORLDS
     assert no_temp_files(sdir)
     # 2. --resume continues the imitation at that iteration; SIGTERM in PPO
     rc, err, latency = train(cfg, out, "--resume", stop_after="PPO, up to", sig=signal.SIGTERM)
     assert rc == 130, err
     assert latency is not None and latency < 15, latency
-    assert "imitation resumed at iteration 2" in err
+    assert f"imitation resumed at iteration {saved.iteration}" in err
     assert (sdir / "imitation.zip").exists() and not (sdir / "imitation_state.pt").exists()
     assert (sdir / "checkpoint.zip").exists() and not (sdir / "manifest.json").exists()
     assert no_temp_files(sdir)
