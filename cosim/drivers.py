@@ -60,7 +60,11 @@ class DriverView:
 
 @runtime_checkable
 class Driver(Protocol):
-    """A non-learning controller: steering and throttle in [-1, 1] from a view."""
+    """A non-learning controller: steering and throttle in [-1, 1] from a view.
+
+    A driver class may say ``observation_only = True`` when it reads nothing of a view but
+    `observation` (a trained policy): its views then come without obstacles and other
+    vehicles (empty arrays), which are most of what a view costs to build."""
 
     def reset(self, ctx: DriverContext) -> None:
         """Prepare for a new episode of the vehicle in `ctx`."""

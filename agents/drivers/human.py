@@ -42,7 +42,7 @@ from typing import Any
 import numpy as np
 
 from agents.drivers.human_params import HumanParams, human_params_from_options, lane_keeping_params
-from agents.drivers.lane_keeping import LaneKeepingDriver
+from agents.drivers.lane_keeping import LaneKeepingDriver, clip
 from cosim.drivers import DriverContext, DriverView
 from cosim.vehicle import dynamics
 
@@ -300,7 +300,7 @@ class HumanDriver(LaneKeepingDriver):
         self._offset_m = self._lateral_offset(view, seen, v, nb)
         goal = self._share_target(seen, v)
         rate = dt / hp.lane_change_s if hp.lane_change_s > 0 else 1.0
-        self._progress += float(np.clip(goal - self._progress, -rate, rate))
+        self._progress += clip(goal - self._progress, -rate, rate)
         self._share = 0.5 - 0.5 * math.cos(math.pi * self._progress)  # smooth lane change
         steer, throttle = super().act(self._predict(seen, v))
         v_cap = math.inf
@@ -309,9 +309,9 @@ class HumanDriver(LaneKeepingDriver):
         if 0.0 < self._progress < 1.0:  # changing lanes
             v_cap = min(v_cap, hp.lane_change_speed_mps)
         if v_cap < math.inf:
-            throttle = min(throttle, float(np.clip(self.p.speed_gain * (v_cap - v), -1.0, 1.0)))
-        steer = float(np.clip(steer + self._steer_ou.step(), -1.0, 1.0))
-        throttle = float(np.clip(throttle + self._throttle_ou.step(), -1.0, 1.0))
+            throttle = min(throttle, clip(self.p.speed_gain * (v_cap - v), -1.0, 1.0))
+        steer = clip(steer + self._steer_ou.step(), -1.0, 1.0)
+        throttle = clip(throttle + self._throttle_ou.step(), -1.0, 1.0)
         if self._n_ctrl == 0:
             return steer, throttle
         self._commands.append((steer, throttle))

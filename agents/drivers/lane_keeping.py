@@ -134,7 +134,8 @@ class LaneKeepingDriver:
         self._max_steer = ctx.params.max_steer_rad
 
     def _index(self, s_m: float) -> int:
-        return int(np.clip(round(s_m / self._ds), 0, len(self._plan) - 1))
+        i = round(s_m / self._ds)
+        return 0 if i < 0 else min(i, len(self._plan) - 1)
 
     def _own_boxes(self, view: DriverView) -> list[float]:
         """Arc lengths of the boxes that block the assigned lane."""
@@ -226,7 +227,7 @@ class LaneKeepingDriver:
         delta = math.atan2(2.0 * self._wheelbase * math.sin(alpha), max(math.hypot(lx, ly), 1e-3))
         # the tyres slip: a steady turn needs delta = kappa (L + K v^2), pure pursuit gives L kappa
         delta *= 1.0 + self._understeer * v * v / self._wheelbase
-        steer = float(np.clip(delta / self._max_steer, -1.0, 1.0))
+        steer = clip(delta / self._max_steer, -1.0, 1.0)
         i0, i1 = self._index(view.s_m), self._index(view.s_m + max(v * 0.5, 2.0))
         v_target = float(self._plan[i0 : i1 + 1].min())
         if self._changing_lanes(view, s_t, d_t) and self._company(view):
@@ -238,7 +239,7 @@ class LaneKeepingDriver:
             a_b = p.brake_accel_fraction * self.ctx.params.tyre.mu_peak * G_MPS2
             v_target = min(v_target, math.sqrt(2.0 * a_b * room))
         v_target = min(v_target, self._lead_speed_cap(view, v))
-        throttle = float(np.clip(p.speed_gain * (v_target - v), -1.0, 1.0))
+        throttle = clip(p.speed_gain * (v_target - v), -1.0, 1.0)
         if p.grip_fraction > 0.0:
             throttle = self._grip_capped(throttle, v, float(st[dynamics.YAW_RATE]))
         return steer, throttle
@@ -252,7 +253,7 @@ class LaneKeepingDriver:
         a_long = math.sqrt(max(0.0, mu_g * mu_g - a_lat * a_lat))
         force = cp.max_brake_force_n if throttle < 0.0 else cp.max_drive_force_n
         cap = a_long * cp.mass_kg / max(force, 1e-9)
-        return float(np.clip(throttle, -cap, cap))
+        return clip(throttle, -cap, cap)
 
     def _company(self, view: DriverView) -> bool:
         """True if another vehicle is within `company_m` along the road (then lane changes
@@ -324,6 +325,13 @@ def ideal_lap_s(track: Any, lane: int, params: Any, p: LaneKeepingParams | None 
         track.finish_s_m,
         a_acc,
     )
+
+
+def clip(x: float, low: float, high: float) -> float:
+    """`x` limited to [low, high] as `np.clip` does (NaN stays NaN), for one float: a
+    driver clips a few numbers per step, and numpy's call costs more than the arithmetic."""
+    x = float(x)
+    return low if x < low else (high if x > high else x)
 
 
 def _blend_bend(before_m: float, ramp_in_m: float, ramp_out_m: float) -> float:

@@ -39,6 +39,8 @@ def policy_from_file(path: Path) -> Actor:
 class PolicyDriver:
     """Drives with the mean action of a trained policy."""
 
+    observation_only = True  # reads nothing of its view but the observation
+
     def __init__(self, path: Path):
         self.path = path
         self.weights = policy_from_file(path)

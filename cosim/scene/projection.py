@@ -296,6 +296,30 @@ def project_sequence(
     return _projected(refs, pts, np.empty(0, dtype=np.int64), window, True)
 
 
+def point_at_scalar(
+    ref: np.ndarray, ref_s: np.ndarray, nrm: np.ndarray, s_m: float, d_m: float
+) -> tuple[float, float]:
+    """`point_at` of one (s_m, d_m) on checked float64 arrays (ref, ref_s, normals): the same
+    operations in the same order on floats, so the same bits, without the arrays' overhead
+    (drivers ask for one point per step)."""
+    n_seg = ref.shape[0] - 1
+    j = int(np.searchsorted(ref_s, s_m, side="right")) - 1
+    j = 0 if j < 0 else (n_seg - 1 if j > n_seg - 1 else j)
+    s0, s1 = float(ref_s[j]), float(ref_s[j + 1])
+    seg_len = s1 - s0
+    t = (s_m - s0) / seg_len if seg_len > 0 else 0.0
+    tc = 0.0 if t < 0.0 else (1.0 if t > 1.0 else t)
+    x0, y0 = float(ref[j, 0]), float(ref[j, 1])
+    bx = x0 + t * (float(ref[j + 1, 0]) - x0)
+    by = y0 + t * (float(ref[j + 1, 1]) - y0)
+    n0x, n0y = float(nrm[j, 0]), float(nrm[j, 1])
+    nx = n0x + tc * (float(nrm[j + 1, 0]) - n0x)
+    ny = n0y + tc * (float(nrm[j + 1, 1]) - n0y)
+    norm = float(np.hypot(nx, ny))  # numpy's hypot, as the array path (math.hypot may differ)
+    nx, ny = nx / norm, ny / norm
+    return bx + d_m * nx, by + d_m * ny
+
+
 def point_at(
     ref: np.ndarray,
     ref_s: np.ndarray,

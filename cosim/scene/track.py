@@ -185,6 +185,10 @@ class Track:
 
     def point_at(self, s_m: float | np.ndarray, d_m: float | np.ndarray) -> tuple[Any, Any]:
         """World x, y [m] of track-relative (s_m, d_m); floats for scalars, else arrays."""
+        if isinstance(s_m, float | int) and isinstance(d_m, float | int):  # a driver's point
+            return proj.point_at_scalar(
+                self.reference, self.s, self.reference_normals, float(s_m), float(d_m)
+            )
         scalar = np.ndim(s_m) == 0 and np.ndim(d_m) == 0
         shape = np.broadcast_shapes(np.shape(s_m), np.shape(d_m))
         p = proj.point_at(

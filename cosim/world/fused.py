@@ -23,7 +23,7 @@ from cosim.world import step_kernels, step_state
 from cosim.world.reference import StepResult
 from cosim.world.status import FINISHED
 from cosim.world.step_state import FIELDS, StepState
-from cosim.world.views import build_views
+from cosim.world.views import build_views, reads_observation_only
 
 if TYPE_CHECKING:
     from cosim.world.batch import WorldBatch
@@ -150,8 +150,10 @@ class FusedStep:
         w = self.world
         drv_idx = [g for g in w.drivers if racing[g]]
         if drv_idx:
-            views = build_views(w.snapshot(), drv_idx)
-            out = np.clip(act_all([w.drivers[g] for g in drv_idx], views), -1.0, 1.0)
+            drivers = [w.drivers[g] for g in drv_idx]
+            light = [reads_observation_only(d) for d in drivers]
+            views = build_views(w.snapshot(), drv_idx, light)
+            out = np.clip(act_all(drivers, views), -1.0, 1.0)
             self.steer[drv_idx] = out[:, 0]
             self.throttle[drv_idx] = out[:, 1]
         return step_state.dynamics(self.st)

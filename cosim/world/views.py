@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from cosim.drivers import DriverView
@@ -12,43 +14,65 @@ from cosim.world.status import RACING
 
 def _others_of_world(world: WorldSnapshot, w: int) -> tuple[np.ndarray, np.ndarray]:
     """Rows (K, 6) x, y, yaw, length, width, speed of every vehicle of world w, and owners."""
-    sl = np.arange(w * world.n_vehicles, (w + 1) * world.n_vehicles)
-    mine = sl[world.status[sl] == RACING]
-    st = world.state[mine]
-    speed = np.hypot(st[:, dynamics.VX], st[:, dynamics.VY])
-    own = np.column_stack(
-        [
-            st[:, dynamics.X],
-            st[:, dynamics.Y],
-            st[:, dynamics.YAW],
-            np.full(len(mine), world.length_m),
-            np.full(len(mine), world.width_m),
-            speed,
-        ]
-    )
+    v = world.n_vehicles
+    mine = np.flatnonzero(world.status[w * v : (w + 1) * v] == RACING) + w * v
     cars = world.sumo_cars
-    sel = cars.world == w
-    sumo = np.column_stack(
-        [
-            cars.x[sel],
-            cars.y[sel],
-            cars.yaw[sel],
-            cars.length_m[sel],
-            cars.width_m[sel],
-            cars.speed_mps[sel],
-        ]
-    ).reshape(-1, 6)
-    rows = np.concatenate([own, sumo]) if len(sumo) else own
-    owners = np.concatenate([mine, np.full(len(sumo), -1, dtype=np.int64)])
+    sel = np.flatnonzero(cars.world == w) if len(cars.world) else mine[:0]
+    k, n = len(mine), len(mine) + len(sel)
+    rows = np.empty((n, 6))
+    st = world.state[mine]
+    rows[:k, 0] = st[:, dynamics.X]
+    rows[:k, 1] = st[:, dynamics.Y]
+    rows[:k, 2] = st[:, dynamics.YAW]
+    rows[:k, 3] = world.length_m
+    rows[:k, 4] = world.width_m
+    rows[:k, 5] = np.hypot(st[:, dynamics.VX], st[:, dynamics.VY])
+    owners = np.full(n, -1, dtype=np.int64)
+    owners[:k] = mine
+    if len(sel):
+        for col, a in enumerate((cars.x, cars.y, cars.yaw, cars.length_m, cars.width_m,
+                                 cars.speed_mps)):  # fmt: skip
+            rows[k:, col] = a[sel]
     return rows, owners
 
 
-def build_views(world: WorldSnapshot, indices: list[int]) -> list[DriverView]:
-    """One `DriverView` per global vehicle index in `indices`."""
+_NO_ROWS = np.zeros((0, 6))
+_NO_ROWS.flags.writeable = False
+_NO_SD = np.zeros((0, 2))
+_NO_SD.flags.writeable = False
+
+
+def reads_observation_only(driver: object) -> bool:
+    """True if the driver's class says `observation_only = True`: it reads nothing of a
+    view but `observation` (a trained policy), so its view skips the privileged fields."""
+    return bool(getattr(type(driver), "observation_only", False))
+
+
+def build_views(
+    world: WorldSnapshot, indices: list[int], observation_only: Sequence[bool] = ()
+) -> list[DriverView]:
+    """One `DriverView` per global vehicle index in `indices`. Where `observation_only[i]`
+    is True, view i carries the observation, state, s, d and time but no obstacles or
+    other vehicles (empty arrays): cutting those is most of a view's cost."""
     per_world: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = {}
     views = []
-    for g in indices:
+    for i, g in enumerate(indices):
         w = int(world.world_of[g])
+        if i < len(observation_only) and observation_only[i]:
+            views.append(
+                DriverView(
+                    observation=world.observation[g],
+                    state=world.state[g],
+                    s_m=float(world.s_m[g]),
+                    d_m=float(world.d_m[g]),
+                    obstacles=_NO_ROWS[:, :5],
+                    others=_NO_ROWS,
+                    others_sd=_NO_SD,
+                    obstacles_sd=_NO_SD,
+                    time_s=world.time_s(w),
+                )
+            )
+            continue
         if w not in per_world:
             rows, owners = _others_of_world(world, w)
             sd = _project_rows(world, rows)

@@ -56,3 +56,28 @@ def test_snapshot_is_built_again_for_a_new_track(world: WorldBatch) -> None:
         assert fresh is not snap and fresh.track is world.track
     finally:
         world.track = track
+
+
+def test_views_of_observation_only_drivers_leave_out_the_privileged_fields(
+    world: WorldBatch,
+) -> None:
+    from agents.drivers.lane_keeping import LaneKeepingDriver
+    from agents.drivers.policy import PolicyDriver
+    from cosim.world.views import build_views, reads_observation_only
+
+    assert reads_observation_only(PolicyDriver.__new__(PolicyDriver))
+    assert not reads_observation_only(LaneKeepingDriver())
+    snap = world.snapshot()
+    idx = list(range(snap.n_worlds * snap.n_vehicles))
+    full = build_views(snap, idx)
+    light = build_views(snap, idx, [g % 2 == 1 for g in idx])
+    for g, (f, v) in enumerate(zip(full, light, strict=True)):
+        assert np.array_equal(f.observation, v.observation) and f.s_m == v.s_m
+        assert np.array_equal(f.state, v.state) and f.time_s == v.time_s
+        if g % 2 == 0:  # as before: the world's boxes and the other vehicles
+            assert np.array_equal(f.others, v.others) and len(v.obstacles) > 0
+            assert np.array_equal(f.others_sd, v.others_sd)
+        else:
+            assert len(f.others) == 1 and len(f.obstacles) > 0
+            assert v.others.shape == (0, 6) and v.obstacles.shape == (0, 5)
+            assert v.others_sd.shape == v.obstacles_sd.shape == (0, 2)

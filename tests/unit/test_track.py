@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -320,3 +321,17 @@ def test_errors(tmp_path: Path) -> None:
     garbage.write_text("<net><edge id='x'")
     with pytest.raises(NetworkError, match="not a readable SUMO network"):
         Track.from_net(garbage, ["x"])
+
+
+def test_point_at_of_one_point_is_the_array_path_bit_for_bit(urban: Track) -> None:
+    """Drivers ask for one point per step through a float fast path; it must give the
+    array path's bits (races repeat exactly), before the start, past the end, on vertices."""
+    rng = np.random.default_rng(5)
+    s = np.concatenate([rng.uniform(-20.0, urban.length_m + 20.0, 3000), urban.s[:200]])
+    d = np.concatenate([rng.uniform(-6.0, 6.0, 3000), np.zeros(200)])
+    xs, ys = urban.point_at(s, d)
+    for k in range(len(s)):
+        x, y = urban.point_at(float(s[k]), float(d[k]))
+        assert isinstance(x, float) and (x, y) == (xs[k], ys[k]), k
+    assert urban.point_at(s[7], d[7]) == (xs[7], ys[7])  # numpy scalars take it too
+    assert all(math.isnan(v) for v in urban.point_at(math.nan, 0.0))
