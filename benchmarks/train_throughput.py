@@ -19,7 +19,9 @@ all cases so machine noise hits them alike; the load average is printed.
 
 `--ray` also measures `train --backend ray`'s env (agents.training.ray_env.RayVecEnv: the
 16 worlds in 1 Ray actor, or 8 + 8 in 2) on a local Ray: env steps/s of collection alone
-(vec.step with fixed actions) and of the whole PPO loop, and the ratio 2 / 1 workers.
+and of the whole PPO loop, each step by step (a round trip to the actors per env step, the
+loop before) and in whole rollouts (each actor collects its rollout with a copy of the
+policy, agents.training.remote_rollout), and the ratios 2 / 1 workers.
 """
 
 from __future__ import annotations
@@ -102,10 +104,13 @@ def wall_and_cpu_rates(model, steps: int) -> tuple[float, float]:
 
 
 def ray_rates(cur, stage, reps: int, updates: int) -> dict[str, list[float]]:
-    """Env steps/s of RayVecEnv with 1 and with 2 workers: collection alone and PPO."""
+    """Env steps/s of RayVecEnv with 1 and with 2 workers: collection alone and PPO, each
+    step by step (a round trip to the actors per env step: the loop before) and in whole
+    rollouts (each actor collects its rollout itself, `agents.training.remote_rollout`)."""
     import ray
 
     from agents.training.ray_env import RayVecEnv
+    from agents.training.remote_rollout import worker_policy
 
     ray.init(num_cpus=3, include_dashboard=False, log_to_driver=False)  # 1 + 2 actors
     envs = {w: RayVecEnv(stage.scenario, cur.n_worlds, stage.trainee, workers=w, seed=0)
@@ -120,19 +125,30 @@ def ray_rates(cur, stage, reps: int, updates: int) -> dict[str, list[float]]:
         act = np.zeros((cur.n_worlds, 2))
         act[:, 1] = 0.3
         steps = updates * cur.ppo.n_steps * cur.n_worlds
+        n_collect = cur.ppo.n_steps
         rates: dict[str, list[float]] = {}
+
+        def add(name: str, value: float) -> None:
+            rates.setdefault(name, []).append(value)
+
         for _ in range(reps):
             for w, env in envs.items():
+                m = models[w]
                 env.reset()
                 t0 = time.perf_counter()
-                for _ in range(500):
+                for _ in range(n_collect):
                     env.step(act)
-                rates.setdefault(f"ray {w} worker(s), env only", []).append(
-                    500 * cur.n_worlds / (time.perf_counter() - t0)
-                )
-                rates.setdefault(f"ray {w} worker(s), PPO", []).append(
-                    steps_per_second(models[w], steps)
-                )
+                add(f"ray {w} worker(s), collect, step by step",
+                    n_collect * cur.n_worlds / (time.perf_counter() - t0))  # fmt: skip
+                policy = worker_policy(m, ())
+                t0 = time.perf_counter()
+                env.collect(policy, n_collect, 0, 0)
+                add(f"ray {w} worker(s), collect, whole rollouts",
+                    n_collect * cur.n_worlds / (time.perf_counter() - t0))  # fmt: skip
+                for remote in (False, True):
+                    m.remote_collection = remote
+                    how = "whole rollouts" if remote else "step by step"
+                    add(f"ray {w} worker(s), PPO, {how}", steps_per_second(m, steps))
     finally:
         for env in envs.values():
             env.close()
@@ -277,10 +293,15 @@ def print_ray(cur, stage, reps: int, updates: int) -> int:
     print(f"train --backend ray on a local Ray ({os.cpu_count()} cores, load "
           f"{os.getloadavg()[0]:.2f}), env steps/s, medians of {reps}:")  # fmt: skip
     for k, v in rates.items():
-        print(f"  {k:28s} {med[k]:8.0f}   [{min(v):.0f} - {max(v):.0f}]")
-    for part in ("env only", "PPO"):
-        r = med[f"ray 2 worker(s), {part}"] / med[f"ray 1 worker(s), {part}"]
-        print(f"  ratio 2 / 1 workers, {part}: {r:.2f}x   (goal >= 1.7x)")
+        print(f"  {k:42s} {med[k]:8.0f}   [{min(v):.0f} - {max(v):.0f}]")
+    for part in ("collect", "PPO"):
+        for how in ("step by step", "whole rollouts"):
+            r = med[f"ray 2 worker(s), {part}, {how}"] / med[f"ray 1 worker(s), {part}, {how}"]
+            print(f"  ratio 2 / 1 workers, {part}, {how}: {r:.2f}x   (goal >= 1.7x)")
+    for w in (1, 2):
+        ppo = f"ray {w} worker(s), PPO"
+        r = med[f"{ppo}, whole rollouts"] / med[f"{ppo}, step by step"]
+        print(f"  {w} worker(s): PPO whole rollouts / step by step = {r:.2f}x")
     return 0
 
 

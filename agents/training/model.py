@@ -15,6 +15,7 @@ import copy
 from collections.abc import Sequence
 from dataclasses import replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import torch
@@ -23,6 +24,7 @@ from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 
 from agents.policy_io import PolicyWeights
 from agents.training.config import PPOConfig
+from agents.training.remote_rollout import collect_remote, worker_policy
 from agents.training.rollout import MaskedRolloutBuffer, collect_rollouts, supports_fast_collection
 from cosim.observation import ObservationLayout
 
@@ -40,6 +42,7 @@ class WarmupPPO(PPO):
     anchor_coef = 0.0
     update_threads = 0  # torch threads of the update (0: as many as the collection)
     fast_collection = True  # False: SB3's own collect_rollouts (the benchmark's baseline)
+    remote_collection = True  # False: Ray actors step by step (the benchmark's baseline)
     _anchor: torch.nn.Module | None = None
 
     def _setup_model(self) -> None:
@@ -52,10 +55,31 @@ class WarmupPPO(PPO):
         return [*super()._excluded_save_params(), "rollout_buffer_class"]
 
     def collect_rollouts(self, env, callback, rollout_buffer, n_rollout_steps) -> bool:
-        """The fast collection (`agents.training.rollout`) where it applies, else SB3's."""
+        """The fast collection (`agents.training.rollout`) where it applies, else SB3's;
+        worlds in Ray actors collect whole rollouts there (`remote_rollout`)."""
         if self.fast_collection and supports_fast_collection(self):
+            remote = self._remote_rollout(env, n_rollout_steps)
+            if remote is not None:
+                return collect_remote(self, env, remote, callback, rollout_buffer)
             return collect_rollouts(self, env, callback, rollout_buffer, n_rollout_steps)
         return super().collect_rollouts(env, callback, rollout_buffer, n_rollout_steps)
+
+    def _remote_rollout(self, env: VecEnv, n_steps: int) -> Any:
+        """The rollout of an env whose actors collect it themselves (`RayVecEnv.collect`,
+        under any `ScaledReward`s), or None for a local env."""
+        scales: list[float] = []
+        inner = env
+        while isinstance(inner, ScaledReward):
+            scales.append(inner.scale)
+            inner = inner.venv
+        collect = getattr(inner, "collect", None)
+        if collect is None or not self.remote_collection:
+            return None
+        policy = worker_policy(self, tuple(reversed(scales)))
+        if policy is None:
+            return None
+        rollout = self.num_timesteps // max(1, n_steps * env.num_envs)
+        return collect(policy, n_steps, self.seed or 0, rollout)
 
     def set_anchor(self, source: PPO | None = None) -> None:
         """Freeze a copy of `source`'s actor (default: this model's) as the anchor."""
@@ -253,4 +277,3 @@ def input_rows(layout: ObservationLayout, blocks: Sequence[str]) -> list[int]:
     if "partner" in blocks:
         rows += list(range(layout.slot_start(0), layout.dim))
     return rows
-

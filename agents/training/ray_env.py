@@ -57,22 +57,31 @@ class WorldsWorker:
     ):
         signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the driver's to handle
         from agents.training.evaluation import with_policies
+        from agents.training.remote_rollout import WorkerState
         from agents.training.vec_env import BatchedVecEnv
         from cosim.scenario.loader import load_scenario
 
         cfg = with_policies(load_scenario(scenario), {k: Path(v) for k, v in partners.items()})
         self.env = BatchedVecEnv(cfg, n_worlds, trainee, seed=seed)
+        self.state = WorkerState(self.env)
 
     def describe(self) -> tuple[int, Any, Any]:
         """Process id, observation space, action space."""
         return os.getpid(), self.env.observation_space, self.env.action_space
 
     def reset(self) -> np.ndarray:
-        return self.env.reset()
+        return self.state.reset()
 
     def step(self, actions: np.ndarray) -> tuple:
         """The env's step and which entries are real (`BatchedVecEnv.active`)."""
-        return (*self.env.step(actions), self.env.active.copy())
+        obs, rew, done, infos = self.env.step(actions)
+        st = self.state
+        st.obs, st.starts, st.active = obs, np.asarray(done, dtype=bool), self.env.active.copy()
+        return obs, rew, done, infos, st.active.copy()
+
+    def collect(self, policy: Any, n_steps: int, seed: int) -> Any:
+        """A whole rollout of this actor's worlds (`agents.training.remote_rollout`)."""
+        return self.state.collect(policy, n_steps, seed)
 
     def seed(self, seed: int) -> None:
         self.env.seed(seed)
@@ -162,6 +171,18 @@ class RayVecEnv(VecEnv):
         infos = [info for p in parts for info in p[3]]
         self.active = np.concatenate([p[4] for p in parts])
         return obs, rew, done, infos
+
+    def collect(self, policy: Any, n_steps: int, seed: int, rollout: int) -> Any:
+        """Every actor runs `n_steps` steps of its worlds with `policy` (a
+        `remote_rollout.WorkerPolicy`); their `RolloutPart`s joined in actor order."""
+        from agents.training.remote_rollout import RolloutPart, rollout_seed
+
+        ref = self.ray.put(policy)
+        parts = self._gather([a.collect.remote(ref, n_steps, rollout_seed(seed, rollout, i))
+                              for i, a in enumerate(self.actors)])  # fmt: skip
+        joined = RolloutPart.join(parts)
+        self.active = joined.last_active.copy()  # as after the last step
+        return joined
 
     def seed(self, seed: int | None = None) -> Sequence[int | None]:
         """Seed the next reset of every actor (worker i: `worker_seed(seed, i)`)."""

@@ -136,6 +136,34 @@ def test_ray_env_with_two_trainees_per_world(local_ray) -> None:
         env.close()
 
 
+def test_ppo_collects_whole_rollouts_in_the_actors(local_ray) -> None:
+    """PPO on RayVecEnv asks each actor for a whole rollout (one call per rollout, not per
+    step); the actors' parts are their worlds' own (worker i's seed), joined in order."""
+    from agents.training.config import PPOConfig
+    from agents.training.model import make_model
+    from agents.training.remote_rollout import WorkerPolicy
+
+    env = RayVecEnv(STAGE1, 4, "blue", workers=2, seed=5)
+    calls: list[tuple[int, int]] = []
+    real = env.collect
+
+    def spy(policy: WorkerPolicy, n_steps: int, seed: int, rollout: int):
+        calls.append((n_steps, rollout))
+        part = real(policy, n_steps, seed, rollout)
+        assert part.observations.shape == (n_steps, 4, 37) and len(part.infos) == n_steps
+        return part
+
+    env.collect = spy  # type: ignore[method-assign]
+    try:
+        cfg = PPOConfig(n_steps=32, batch_size=64, n_epochs=1, hidden=(32, 32))
+        model = make_model(env, cfg, 0, None)
+        model.learn(3 * 32 * 4)
+        assert calls == [(32, 0), (32, 1), (32, 2)] and model.num_timesteps == 3 * 32 * 4
+        assert np.isfinite(model.rollout_buffer.returns).all()
+    finally:
+        env.close()
+
+
 def test_a_dead_worker_is_an_error_that_stops_the_others(local_ray) -> None:
     env = RayVecEnv(STAGE1, 4, "blue", workers=2, seed=0)
     pids = env.pids
