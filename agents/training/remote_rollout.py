@@ -21,7 +21,7 @@ import torch
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import VecEnv
 
-from agents.training.rollout import MaskedRolloutBuffer, StackedActorCritic
+from agents.training.rollout import MaskedRolloutBuffer, StackedActorCritic, bootstrapped
 
 
 @dataclass
@@ -121,18 +121,7 @@ class WorkerState:
             new_obs, rewards, dones, infos = env.step(np.clip(actions, policy.low, policy.high))
             for scale in policy.reward_scales:  # as the wrappers would, one after the other
                 rewards = rewards * scale
-            rewards = np.asarray(rewards, dtype=np.float32)
-            timeouts = [
-                i
-                for i in np.flatnonzero(dones)
-                if infos[i].get("TimeLimit.truncated", False)
-                and infos[i].get("terminal_observation") is not None
-            ]
-            if timeouts:  # bootstrap the time limit with the critic (SB3 issue #633)
-                terminal = np.stack([infos[i]["terminal_observation"] for i in timeouts])
-                with torch.inference_mode():
-                    _m, tv = forward(torch.as_tensor(terminal, dtype=torch.float32))
-                rewards[timeouts] += policy.gamma * tv.numpy()
+            rewards = bootstrapped(rewards, dones, infos, forward, policy.gamma)
             for key, value in (("observations", self.obs), ("actions", actions),
                                ("rewards", rewards), ("episode_starts", self.starts),
                                ("values", values.numpy()), ("log_probs", log_probs.numpy()),

@@ -112,6 +112,26 @@ class StackedActorCritic:
         return h[0], h[1, :, 0]
 
 
+def bootstrapped(
+    rewards: np.ndarray, dones: np.ndarray, infos: list[dict], forward: Any, gamma: float
+) -> np.ndarray:
+    """This step's rewards as float32, plus gamma x the critic's value of the terminal
+    observation where an episode hit its time limit (SB3 issue #633)."""
+    rewards = np.asarray(rewards, dtype=np.float32)
+    timeouts = [
+        i
+        for i in np.flatnonzero(dones)
+        if infos[i].get("TimeLimit.truncated", False)
+        and infos[i].get("terminal_observation") is not None
+    ]
+    if timeouts:
+        terminal = np.stack([infos[i]["terminal_observation"] for i in timeouts])
+        with torch.inference_mode():
+            _m, tv = forward(torch.as_tensor(terminal, dtype=torch.float32))
+        rewards[timeouts] += gamma * tv.numpy()
+    return rewards
+
+
 def supports_fast_collection(model: Any) -> bool:
     """The fast path covers a Gaussian MlpPolicy on flat observations without gSDE."""
     pol = model.policy
@@ -166,18 +186,7 @@ def collect_rollouts(
             return False
         model._update_info_buffer(infos, dones)
         n_steps += 1
-        rewards = np.asarray(rewards, dtype=np.float32)
-        timeouts = [
-            i
-            for i in np.flatnonzero(dones)
-            if infos[i].get("TimeLimit.truncated", False)
-            and infos[i].get("terminal_observation") is not None
-        ]
-        if timeouts:  # bootstrap the time limit with the critic (SB3 issue #633)
-            terminal = np.stack([infos[i]["terminal_observation"] for i in timeouts])
-            with torch.inference_mode():
-                _m, tv = forward(torch.as_tensor(terminal, dtype=torch.float32))
-            rewards[timeouts] += model.gamma * tv.numpy()
+        rewards = bootstrapped(rewards, dones, infos, forward, model.gamma)
         p = buf.pos
         buf.observations[p] = model._last_obs
         buf.actions[p] = actions

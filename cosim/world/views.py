@@ -59,27 +59,14 @@ def build_views(
     for i, g in enumerate(indices):
         w = int(world.world_of[g])
         if i < len(observation_only) and observation_only[i]:
-            views.append(
-                DriverView(
-                    observation=world.observation[g],
-                    state=world.state[g],
-                    s_m=float(world.s_m[g]),
-                    d_m=float(world.d_m[g]),
-                    obstacles=_NO_ROWS[:, :5],
-                    others=_NO_ROWS,
-                    others_sd=_NO_SD,
-                    obstacles_sd=_NO_SD,
-                    time_s=world.time_s(w),
-                )
-            )
-            continue
-        if w not in per_world:
-            rows, owners = _others_of_world(world, w)
-            sd = _project_rows(world, rows)
-            boxes = world.obstacle_boxes[w]
-            per_world[w] = (rows, owners, sd, boxes)
-        rows, owners, sd, boxes = per_world[w]
-        keep = owners != g
+            boxes, others, others_sd, boxes_sd = _NO_ROWS[:, :5], _NO_ROWS, _NO_SD, _NO_SD
+        else:
+            if w not in per_world:
+                rows, owners = _others_of_world(world, w)
+                per_world[w] = (rows, owners, _project_rows(world, rows), world.obstacle_boxes[w])
+            rows, owners, sd, boxes = per_world[w]
+            keep = owners != g
+            others, others_sd, boxes_sd = rows[keep], sd[keep], world.obstacle_sd[w]
         views.append(
             DriverView(
                 observation=world.observation[g],
@@ -87,9 +74,9 @@ def build_views(
                 s_m=float(world.s_m[g]),
                 d_m=float(world.d_m[g]),
                 obstacles=boxes,
-                others=rows[keep],
-                others_sd=sd[keep],
-                obstacles_sd=world.obstacle_sd[w],
+                others=others,
+                others_sd=others_sd,
+                obstacles_sd=boxes_sd,
                 time_s=world.time_s(w),
             )
         )
