@@ -47,6 +47,13 @@ class DrawsConfig:
         "(by weight); none = the seats' own drivers",
         max_len=64,
     )
+    partner_seats: tuple[str, ...] = spec(
+        (),
+        doc="the vehicles whose drivers [[draws.partners]] draws (default: every non-agent "
+        "seat); name them when a seat must keep its own driver, e.g. the policy a "
+        "validation evaluates",
+        max_len=64,
+    )
     v2v_loss_prob: tuple[float, float] | None = spec(
         None, doc="the V2V loss probability of a world's links, U(low, high)", ge=0, le=1
     )

@@ -175,6 +175,13 @@ def _cross_check(cfg: ScenarioConfig, ctx: Context) -> None:
             "population.vehicle",
             f"no vehicle named {clip(pop.vehicle)}; vehicles: {', '.join(names)}",
         )
+    draws = cfg.draws
+    for i, who in enumerate(draws.partner_seats if draws is not None else ()):
+        if who not in names:
+            raise ctx.fail(
+                f"draws.partner_seats[{i}]",
+                f"no vehicle named {clip(who)}; vehicles: {', '.join(names)}",
+            )
     v2v = cfg.v2v
     if v2v.topology == "unidirectional":
         for key in ("sender", "receiver"):

@@ -48,7 +48,9 @@ def draw_world(
         present = [i in agents or i in keep for i in range(n)]
     if d.partners:
         weights = np.array([p.weight for p in d.partners])
-        for i in others:
+        names = [v.name for v in cfg.vehicles]
+        seats = [i for i in others if not d.partner_seats or names[i] in d.partner_seats]
+        for i in seats:
             if not present[i]:
                 continue
             pick = d.partners[int(rng.choice(len(weights), p=weights / weights.sum()))]

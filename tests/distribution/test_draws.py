@@ -128,6 +128,7 @@ def test_v2v_latency_drawn_per_world_delays_delivery(tmp_path, closer) -> None:
         ("[draws]\nv2v_loss_prob = [0.0, 1.5]\n", "v2v_loss_prob"),
         ("[draws]\nlane_swap_prob = 1.5\n", "lane_swap_prob"),
         ("[draws]\nsurprise = 1\n", "surprise"),
+        ('[draws]\npartner_seats = ["green"]\n', "[draws].partner_seats[0]"),
         ('[[draws.partners]]\ndriver = "human"\ndriver_options = { preset = "x" }\n', "partners"),
     ],
 )
@@ -137,6 +138,25 @@ def test_bad_draws_are_refused(tmp_path, body, field) -> None:
     with pytest.raises(ConfigError, match=field.replace("[", "\\[").replace("]", "\\]")):
         cfg = load_scenario(write_scenario(tmp_path, STAGE4, FOUR + body))
         WorldBatch(cfg, 1, agents=()).close()
+
+
+def test_partner_seats_keep_the_other_seats_drivers(tmp_path) -> None:
+    """With no agent (an evaluation) every seat is drawn, the evaluated one included,
+    unless `partner_seats` names the seats to draw: then the others keep their drivers."""
+    body = DRAWS.replace("vehicles = [1, 4]\n", "")
+    kept = body.replace("[draws]\n", '[draws]\npartner_seats = ["red", "red2"]\n')
+    seen = {}
+    for name, text in (("all", body), ("named", kept)):
+        world = WorldBatch(load_scenario(write_scenario(tmp_path, STAGE4, text)), 8, agents=())
+        try:
+            world.reset(seed=3)
+            seen[name] = [d.partners for d in world.episodes.draws]
+        finally:
+            world.close()  # libsumo: one simulation per process
+    assert any(row[0] is not None or row[2] is not None for row in seen["all"])  # by default
+    # blue and blue2 (slots 0, 2) are drawn too
+    assert all(row[0] is None and row[2] is None for row in seen["named"])  # kept
+    assert any(row[1] is not None or row[3] is not None for row in seen["named"])
 
 
 def test_a_frozen_checkpoint_partner_from_a_path(tmp_path, closer) -> None:
