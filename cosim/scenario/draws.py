@@ -49,9 +49,9 @@ class DrawsConfig:
     )
     partner_seats: tuple[str, ...] = spec(
         (),
-        doc="the vehicles whose drivers [[draws.partners]] draws (default: every non-agent "
-        "seat); name them when a seat must keep its own driver, e.g. the policy a "
-        "validation evaluates",
+        doc="the seats drawn (by `vehicles` and [[draws.partners]]; default: every non-agent "
+        "seat); the others always race with their own drivers, e.g. the policy a validation "
+        "evaluates (an evaluation has no agent)",
         max_len=64,
     )
     v2v_loss_prob: tuple[float, float] | None = spec(

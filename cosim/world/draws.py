@@ -38,19 +38,21 @@ def draw_world(
     d = cfg.draws
     if d is None:
         return WorldDraw(tuple(present), tuple(partners), channel)
-    agents = set(int(a) for a in agent_slots)
-    others = [i for i in range(n) if i not in agents]
+    # the seats that always race with their own drivers: the agents, and with
+    # `partner_seats` every seat not named there (e.g. the policy an evaluation races)
+    kept = set(int(a) for a in agent_slots)
+    if d.partner_seats:
+        kept |= {i for i, v in enumerate(cfg.vehicles) if v.name not in d.partner_seats}
+    others = [i for i in range(n) if i not in kept]
     if d.vehicles is not None:
         lo, hi = d.vehicles
         count = int(rng.integers(min(lo, n), min(hi, n) + 1))
-        k = max(0, min(len(others), count - len(agents)))
+        k = max(0, min(len(others), count - len(kept)))
         keep = set(rng.permutation(others)[:k].tolist()) if others else set()
-        present = [i in agents or i in keep for i in range(n)]
+        present = [i in kept or i in keep for i in range(n)]
     if d.partners:
         weights = np.array([p.weight for p in d.partners])
-        names = [v.name for v in cfg.vehicles]
-        seats = [i for i in others if not d.partner_seats or names[i] in d.partner_seats]
-        for i in seats:
+        for i in others:
             if not present[i]:
                 continue
             pick = d.partners[int(rng.choice(len(weights), p=weights / weights.sum()))]

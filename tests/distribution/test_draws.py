@@ -157,6 +157,15 @@ def test_partner_seats_keep_the_other_seats_drivers(tmp_path) -> None:
     # blue and blue2 (slots 0, 2) are drawn too
     assert all(row[0] is None and row[2] is None for row in seen["named"])  # kept
     assert any(row[1] is not None or row[3] is not None for row in seen["named"])
+    # with [draws] vehicles too: the seats not named always race
+    counted = kept.replace("[draws]\n", "[draws]\nvehicles = [1, 2]\n")
+    world = WorldBatch(load_scenario(write_scenario(tmp_path, STAGE4, counted)), 8, agents=())
+    try:
+        world.reset(seed=3)
+        present = [d.present for d in world.episodes.draws]
+    finally:
+        world.close()
+    assert all(p[0] and p[2] for p in present) and not all(p[1] and p[3] for p in present)
 
 
 def test_a_frozen_checkpoint_partner_from_a_path(tmp_path, closer) -> None:
