@@ -74,10 +74,7 @@ class WorldsWorker:
 
     def step(self, actions: np.ndarray) -> tuple:
         """The env's step and which entries are real (`BatchedVecEnv.active`)."""
-        obs, rew, done, infos = self.env.step(actions)
-        st = self.state
-        st.obs, st.starts, st.active = obs, np.asarray(done, dtype=bool), self.env.active.copy()
-        return obs, rew, done, infos, st.active.copy()
+        return (*self.state.step(actions), self.state.active.copy())
 
     def collect(self, policy: Any, n_steps: int, seed: int) -> Any:
         """A whole rollout of this actor's worlds (`agents.training.remote_rollout`)."""

@@ -2,7 +2,7 @@
 
 With the worlds in Ray actors, a step of `RayVecEnv` costs a round trip to every actor,
 more than the step itself on a small machine. Here each actor runs a whole rollout of its
-worlds with a copy of the policy (`collect_in_worker`: the loop of
+worlds with a copy of the policy (`WorkerState.collect`: the loop of
 `agents.training.rollout.collect_rollouts`, the same forward, sample, clip, time-limit
 bootstrap and buffer rows) and sends the arrays back once; `collect_remote` then replays
 the steps' callbacks in the driver (step counts, episode logs, evaluations, stop
@@ -22,6 +22,9 @@ from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import VecEnv
 
 from agents.training.rollout import MaskedRolloutBuffer, StackedActorCritic, bootstrapped
+
+ROWS = ("observations", "actions", "rewards", "episode_starts", "values", "log_probs",
+        "active", "dones")  # fmt: skip  # RolloutPart's (T, n, ...) arrays
 
 
 @dataclass
@@ -45,11 +48,7 @@ class RolloutPart:
     @staticmethod
     def join(parts: list[RolloutPart]) -> RolloutPart:
         """The parts of several workers side by side (entries in worker order)."""
-        cat = {
-            name: np.concatenate([getattr(p, name) for p in parts], axis=1)
-            for name in ("observations", "actions", "rewards", "episode_starts", "values",
-                         "log_probs", "active", "dones")
-        }  # fmt: skip
+        cat = {name: np.concatenate([getattr(p, name) for p in parts], axis=1) for name in ROWS}
         infos = [[i for p in parts for i in p.infos[t]] for t in range(len(parts[0].infos))]
         return RolloutPart(
             **cat,
@@ -94,21 +93,25 @@ class WorkerState:
         self.active = np.array(getattr(self.env, "active", self.active), dtype=bool)
         return self.obs
 
+    def step(self, actions: np.ndarray) -> tuple:
+        """One env step; the state follows it (observation, episode starts, real entries)."""
+        obs, rewards, dones, infos = self.env.step(actions)
+        self.obs, self.starts = obs, np.asarray(dones, dtype=bool)
+        self.active = np.array(getattr(self.env, "active", self.active), dtype=bool)
+        return obs, rewards, dones, infos
+
     def collect(self, policy: WorkerPolicy, n_steps: int, seed: int) -> RolloutPart:
         """Run `n_steps` steps of every entry with `policy` (see the module docstring)."""
         if self.obs is None:
             self.reset()
         assert self.obs is not None
-        env = self.env
         gen = torch.Generator().manual_seed(seed)
         with torch.no_grad():
             std = torch.exp(policy.log_std)
             logp_const = float(
                 -policy.log_std.sum() - 0.5 * policy.log_std.numel() * math.log(2.0 * math.pi)
             )
-        rows: dict[str, list[np.ndarray]] = {k: [] for k in (
-            "observations", "actions", "rewards", "episode_starts", "values", "log_probs",
-            "active", "dones")}  # fmt: skip
+        rows: dict[str, list[np.ndarray]] = {k: [] for k in ROWS}
         infos_all: list[list[dict]] = []
         forward = policy.net
         for _ in range(n_steps):
@@ -118,18 +121,17 @@ class WorkerState:
                 actions_t = mean + noise * std
                 log_probs = logp_const - 0.5 * (noise * noise).sum(dim=1)
             actions = actions_t.numpy()
-            new_obs, rewards, dones, infos = env.step(np.clip(actions, policy.low, policy.high))
+            obs, starts, active = self.obs, self.starts, self.active  # this step's rows
+            _new, rewards, dones, infos = self.step(np.clip(actions, policy.low, policy.high))
             for scale in policy.reward_scales:  # as the wrappers would, one after the other
                 rewards = rewards * scale
             rewards = bootstrapped(rewards, dones, infos, forward, policy.gamma)
-            for key, value in (("observations", self.obs), ("actions", actions),
-                               ("rewards", rewards), ("episode_starts", self.starts),
+            for key, value in (("observations", obs), ("actions", actions),
+                               ("rewards", rewards), ("episode_starts", starts),
                                ("values", values.numpy()), ("log_probs", log_probs.numpy()),
-                               ("active", self.active), ("dones", dones)):  # fmt: skip
+                               ("active", active), ("dones", dones)):  # fmt: skip
                 rows[key].append(np.array(value))
             infos_all.append(list(infos))
-            self.obs, self.starts = new_obs, np.asarray(dones, dtype=bool)
-            self.active = np.array(getattr(env, "active", self.active), dtype=bool)
         with torch.inference_mode():
             _m, last = forward(torch.as_tensor(self.obs, dtype=torch.float32))
         stacked = {k: np.stack(v) for k, v in rows.items()}

@@ -14,7 +14,6 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from cosim import rewards
-from cosim.drivers import act_all
 from cosim.observation import POSITION_SCALE_M
 from cosim.scene.collisions import raise_collision_error
 from cosim.scene.track_grid import PROJECT_WINDOW
@@ -23,7 +22,7 @@ from cosim.world import step_kernels, step_state
 from cosim.world.reference import StepResult
 from cosim.world.status import FINISHED
 from cosim.world.step_state import FIELDS, StepState
-from cosim.world.views import build_views, reads_observation_only
+from cosim.world.views import driver_actions
 
 if TYPE_CHECKING:
     from cosim.world.batch import WorldBatch
@@ -150,10 +149,7 @@ class FusedStep:
         w = self.world
         drv_idx = [g for g in w.drivers if racing[g]]
         if drv_idx:
-            drivers = [w.drivers[g] for g in drv_idx]
-            light = [reads_observation_only(d) for d in drivers]
-            views = build_views(w.snapshot(), drv_idx, light)
-            out = np.clip(act_all(drivers, views), -1.0, 1.0)
+            out = driver_actions(w.snapshot(), [w.drivers[g] for g in drv_idx], drv_idx)
             self.steer[drv_idx] = out[:, 0]
             self.throttle[drv_idx] = out[:, 1]
         return step_state.dynamics(self.st)

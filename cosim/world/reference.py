@@ -13,10 +13,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from cosim import rewards, scoring
-from cosim.drivers import act_all
 from cosim.vehicle import dynamics
 from cosim.world.status import FINISHED, RACING, WAITING
-from cosim.world.views import build_views, reads_observation_only
+from cosim.world.views import driver_actions
 
 if TYPE_CHECKING:
     from cosim.world.batch import WorldBatch
@@ -124,10 +123,7 @@ class ReferenceStep:
             throttle[wb._agent_idx] = acts[..., 1].reshape(-1)
         drv_idx = [g for g in wb.drivers if racing[g]]
         if drv_idx:
-            drivers = [wb.drivers[g] for g in drv_idx]
-            light = [reads_observation_only(d) for d in drivers]
-            views = build_views(wb.snapshot(), drv_idx, light)
-            out = np.clip(act_all(drivers, views), -1.0, 1.0)
+            out = driver_actions(wb.snapshot(), [wb.drivers[g] for g in drv_idx], drv_idx)
             steer[drv_idx] = out[:, 0]
             throttle[drv_idx] = out[:, 1]
         return steer, throttle

@@ -6,7 +6,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from cosim.drivers import DriverView
+from cosim.drivers import Driver, DriverView, act_all
 from cosim.vehicle import dynamics
 from cosim.world.snapshot import WorldSnapshot
 from cosim.world.status import RACING
@@ -46,6 +46,15 @@ def reads_observation_only(driver: object) -> bool:
     """True if the driver's class says `observation_only = True`: it reads nothing of a
     view but `observation` (a trained policy), so its view skips the privileged fields."""
     return bool(getattr(type(driver), "observation_only", False))
+
+
+def driver_actions(
+    world: WorldSnapshot, drivers: Sequence[Driver], indices: list[int]
+) -> np.ndarray:
+    """(n, 2) steer, throttle in [-1, 1] of `drivers` (driver i drives vehicle
+    `indices[i]`), each on its view of `world` (observation-only drivers on light views)."""
+    light = [reads_observation_only(d) for d in drivers]
+    return np.clip(act_all(drivers, build_views(world, indices, light)), -1.0, 1.0)
 
 
 def build_views(
