@@ -23,6 +23,7 @@ from cosim.scenario.schema import ScenarioConfig
 from cosim.sumo.outputs import output_args
 from cosim.vehicle import dynamics
 from cosim.world.batch import WorldBatch
+from cosim.world.draws import WorldDraw
 from cosim.world.status import FINISHED, STATUS_NAMES
 
 
@@ -47,6 +48,7 @@ class LapRecord:
     status: str
     participant: int = 0  # 1.. for a population's participant, else 0
     skill: str = ""  # the participant's preset
+    drawn_driver: str = ""  # [draws]: who drove this seat this race ("" = the seat's own driver)
 
 
 @dataclass
@@ -150,6 +152,7 @@ def run_race(
         first = int(np.min(finish[finished]))
         leaders = [v for v in range(n) if finished[v] and finish[v] == first]
         winner = snap.names[leaders[0]] if len(leaders) == 1 else "tie"
+    draw = world.episodes.draws[0]
     records = []
     for v, vc in enumerate(cfg.vehicles):
         c = snap.crashes[v]
@@ -170,6 +173,7 @@ def run_race(
                 winner=winner == vc.name,
                 reward=round(float(snap.term_sums[v].sum()), 4),
                 status=STATUS_NAMES[int(snap.status[v])],
+                drawn_driver=drawn_label(draw, v),
             )
         )
     return RaceResult(
@@ -184,6 +188,28 @@ def run_race(
         sumo_cars=np.concatenate(rec.cars) if rec is not None and rec.cars else np.zeros((0, 7)),
         rays=np.stack(rec.rays) if rec is not None and rec.rays is not None else None,
     )
+
+
+def drawn_label(draw: WorldDraw | None, v: int) -> str:
+    """Who `[draws]` put in seat `v` this race: "absent", the drawn driver with its
+    options ("policy model=dist_stage3", "human preset=pro"), or "" for the seat's own."""
+    if draw is None:
+        return ""
+    if not draw.present[v]:
+        return "absent"
+    pick = draw.partners[v]
+    if pick is None:
+        return ""
+    opts = sorted(pick.driver_options.items())
+    options = " ".join(f"{k}={_option_text(k, val)}" for k, val in opts)
+    return f"{pick.driver} {options}".strip()
+
+
+def _option_text(key: str, value: object) -> str:
+    """A driver option as a label shows it: a list comma-joined, a path by its file name."""
+    if isinstance(value, (list, tuple)):
+        return ",".join(str(v) for v in value)
+    return Path(str(value)).name if key.endswith("_path") else str(value)
 
 
 def participants(cfg: ScenarioConfig) -> list[tuple[int, str]]:

@@ -17,7 +17,7 @@ from agents.runs.results_io import COLUMNS
 EXPECTED_COLUMNS = [
     "race", "seed", "vehicle", "kind", "lane", "driver", "finished", "lap_time_s", "crashes",
     "crash_border", "crash_obstacle", "crash_vehicle", "winner", "reward", "status", "participant",
-    "skill",
+    "skill", "drawn_driver",
 ]  # fmt: skip
 
 

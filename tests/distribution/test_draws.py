@@ -188,6 +188,26 @@ def test_a_frozen_checkpoint_partner_from_a_path(tmp_path, closer) -> None:
     assert {type(world.drivers[g]).__name__ for g in (1, 2, 3)} == {"PolicyDriver"}
 
 
+def test_race_records_name_the_drawn_driver(tmp_path, closer) -> None:
+    """A race's records say who `[draws]` put in each seat (results.csv `drawn_driver`):
+    "absent", the drawn driver with its options, "" for a seat racing its own driver."""
+    from agents.runs.races import run_race
+
+    body = DRAWS.replace("vehicles = [1, 4]\n", 'partner_seats = ["red", "red2"]\n')
+    world = closer(WorldBatch(load_scenario(write_scenario(tmp_path, STAGE4, body)), 1, agents=()))
+    labels = set()
+    for seed in range(6):
+        res = run_race(world, 0, seed, record=False)
+        drawn = {r.vehicle: r.drawn_driver for r in res.records}
+        assert drawn["blue"] == drawn["blue2"] == ""  # not named: their own drivers
+        for name in ("red", "red2"):
+            rec = next(r for r in res.records if r.vehicle == name)
+            assert (rec.status == "out") == (drawn[name] == "absent")
+        labels |= {drawn["red"], drawn["red2"]}
+    assert labels <= {"", "absent", "idle", "human behaviours=aggressive preset=beginner"}
+    assert len(labels) >= 3  # drawn, not fixed
+
+
 def _lanes_now(world: WorldBatch) -> np.ndarray:
     """(N,) the lane each vehicle's centre is in now."""
     return world.track.lane_of(world.vehicles.s, world.vehicles.d)
