@@ -20,8 +20,10 @@ all cases so machine noise hits them alike; the load average is printed.
 `--ray` also measures `train --backend ray`'s env (agents.training.ray_env.RayVecEnv: the
 16 worlds in 1 Ray actor, or 8 + 8 in 2) on a local Ray: env steps/s of collection alone
 and of the whole PPO loop, each step by step (a round trip to the actors per env step, the
-loop before) and in whole rollouts (each actor collects its rollout with a copy of the
-policy, agents.training.remote_rollout), and the ratios 2 / 1 workers.
+loop before), in whole rollouts (each actor collects its rollout with a copy of the
+policy, agents.training.remote_rollout) and in whole rollouts overlapped with the update
+(`[ppo] overlap_rollouts`: the actors collect the next rollout while the driver trains),
+and the ratios 2 / 1 workers.
 """
 
 from __future__ import annotations
@@ -145,10 +147,12 @@ def ray_rates(cur, stage, reps: int, updates: int) -> dict[str, list[float]]:
                 env.collect(policy, n_collect, 0, 0)
                 add(f"ray {w} worker(s), collect, whole rollouts",
                     n_collect * cur.n_worlds / (time.perf_counter() - t0))  # fmt: skip
-                for remote in (False, True):
-                    m.remote_collection = remote
+                for remote, overlap in ((False, False), (True, False), (True, True)):
+                    m.remote_collection, m.overlap_rollouts = remote, overlap
                     how = "whole rollouts" if remote else "step by step"
+                    how += ", overlapped" if overlap else ""
                     add(f"ray {w} worker(s), PPO, {how}", steps_per_second(m, steps))
+                m.overlap_rollouts = False
     finally:
         for env in envs.values():
             env.close()
@@ -294,14 +298,20 @@ def print_ray(cur, stage, reps: int, updates: int) -> int:
           f"{os.getloadavg()[0]:.2f}), env steps/s, medians of {reps}:")  # fmt: skip
     for k, v in rates.items():
         print(f"  {k:42s} {med[k]:8.0f}   [{min(v):.0f} - {max(v):.0f}]")
-    for part in ("collect", "PPO"):
-        for how in ("step by step", "whole rollouts"):
+    for part, hows in (
+        ("collect", ("step by step", "whole rollouts")),
+        ("PPO", ("step by step", "whole rollouts", "whole rollouts, overlapped")),
+    ):
+        for how in hows:
             r = med[f"ray 2 worker(s), {part}, {how}"] / med[f"ray 1 worker(s), {part}, {how}"]
             print(f"  ratio 2 / 1 workers, {part}, {how}: {r:.2f}x   (goal >= 1.7x)")
     for w in (1, 2):
         ppo = f"ray {w} worker(s), PPO"
         r = med[f"{ppo}, whole rollouts"] / med[f"{ppo}, step by step"]
         print(f"  {w} worker(s): PPO whole rollouts / step by step = {r:.2f}x")
+        r = med[f"{ppo}, whole rollouts, overlapped"] / med[f"{ppo}, whole rollouts"]
+        print(f"  {w} worker(s): PPO overlapped / whole rollouts = {r:.2f}x   "
+              f"(goal of the loop: >= 10k env steps/s)")  # fmt: skip
     return 0
 
 

@@ -147,6 +147,11 @@ def run(args: argparse.Namespace) -> int:
     if args.ship:
         check_can_ship(cfg.file, [st.name for st in cfg.stages])
     make_ppo_env = ppo_env_factory(args, cfg.n_worlds)
+    if cfg.ppo.overlap_rollouts and make_ppo_env is None:
+        raise ConfigError(
+            str(args.curriculum), "[ppo].overlap_rollouts", "needs --backend ray (the actors "
+            "collect while this process updates; the local env steps in this process)"
+        )  # fmt: skip
     n = len(cfg.stages)
     if not 1 <= args.stage <= n:
         raise ConfigError("command line", "--stage", f"must be 1..{n}, got {args.stage}")

@@ -66,6 +66,11 @@ class PPOConfig:
         ge=0,
         le=64,
     )
+    overlap_rollouts: bool = spec(
+        False,
+        doc="train --backend ray: the actors collect the next rollout while the driver "
+        "updates on this one (one update of policy lag, as APPO's); false = on-policy PPO",
+    )
 
 
 @dataclass(frozen=True)

@@ -43,6 +43,8 @@ class WarmupPPO(PPO):
     update_threads = 0  # torch threads of the update (0: as many as the collection)
     fast_collection = True  # False: SB3's own collect_rollouts (the benchmark's baseline)
     remote_collection = True  # False: Ray actors step by step (the benchmark's baseline)
+    overlap_rollouts = False  # Ray actors collect rollout k + 1 while the driver trains on k
+    _ahead: tuple[int, Any, Any] | None = None  # (rollout index, env, pending) started early
     _anchor: torch.nn.Module | None = None
 
     def _setup_model(self) -> None:
@@ -66,20 +68,49 @@ class WarmupPPO(PPO):
 
     def _remote_rollout(self, env: VecEnv, n_steps: int) -> Any:
         """The rollout of an env whose actors collect it themselves (`RayVecEnv.collect`,
-        under any `ScaledReward`s), or None for a local env."""
+        under any `ScaledReward`s), or None for a local env. With `overlap_rollouts` the
+        actors start the next rollout at once, with the weights of now (before this
+        rollout's update): one update of policy lag, as APPO's, which PPO's clipped ratio
+        to the stored log-probabilities accounts for."""
         scales: list[float] = []
         inner = env
         while isinstance(inner, ScaledReward):
             scales.append(inner.scale)
             inner = inner.venv
-        collect = getattr(inner, "collect", None)
-        if collect is None or not self.remote_collection:
+        if getattr(inner, "collect", None) is None or not self.remote_collection:
             return None
         policy = worker_policy(self, tuple(reversed(scales)))
         if policy is None:
             return None
-        rollout = self.num_timesteps // max(1, n_steps * env.num_envs)
-        return collect(policy, n_steps, self.seed or 0, rollout)
+        size = max(1, n_steps * env.num_envs)
+        rollout = self.num_timesteps // size
+        seed = self.seed or 0
+        ahead, self._ahead = self._ahead, None
+        if ahead is not None and ahead[:2] == (rollout, inner):
+            part = inner.collect_finish(ahead[2])
+        else:
+            self._drop_ahead(ahead)
+            part = inner.collect(policy, n_steps, seed, rollout)
+        # the next rollout runs only if learn() goes on after this one (SB3's loop condition)
+        if self.overlap_rollouts and self.num_timesteps + size < self._total_timesteps:
+            pending = inner.collect_start(policy, n_steps, seed, rollout + 1)
+            self._ahead = (rollout + 1, inner, pending)
+        return part
+
+    @staticmethod
+    def _drop_ahead(ahead: tuple[int, Any, Any] | None) -> None:
+        """Wait for (and drop) a rollout started ahead that will not be trained on, so that
+        the actors are idle again (a stop or promotion during the rollout before it)."""
+        if ahead is not None:
+            ahead[1].collect_finish(ahead[2])
+
+    def learn(self, *args: Any, **kwargs: Any) -> Any:
+        """SB3's learn; a rollout started ahead and not used is dropped at the end."""
+        try:
+            return super().learn(*args, **kwargs)
+        finally:
+            ahead, self._ahead = self._ahead, None
+            self._drop_ahead(ahead)
 
     def set_anchor(self, source: PPO | None = None) -> None:
         """Freeze a copy of `source`'s actor (default: this model's) as the anchor."""
@@ -198,6 +229,7 @@ def make_model(env: VecEnv, cfg: PPOConfig, seed: int, tensorboard_dir: Path | N
     model.critic_warmup_updates = cfg.critic_warmup_updates
     model.anchor_coef = cfg.anchor_coef
     model.update_threads = cfg.update_threads
+    model.overlap_rollouts = cfg.overlap_rollouts
     return model
 
 

@@ -172,12 +172,22 @@ class RayVecEnv(VecEnv):
     def collect(self, policy: Any, n_steps: int, seed: int, rollout: int) -> Any:
         """Every actor runs `n_steps` steps of its worlds with `policy` (a
         `remote_rollout.WorkerPolicy`); their `RolloutPart`s joined in actor order."""
-        from agents.training.remote_rollout import RolloutPart, rollout_seed
+        return self.collect_finish(self.collect_start(policy, n_steps, seed, rollout))
 
-        ref = self.ray.put(policy)
-        parts = self._gather([a.collect.remote(ref, n_steps, rollout_seed(seed, rollout, i))
-                              for i, a in enumerate(self.actors)])  # fmt: skip
-        joined = RolloutPart.join(parts)
+    def collect_start(self, policy: Any, n_steps: int, seed: int, rollout: int) -> list[Any]:
+        """Start `collect` in every actor and return at once (the actors' pending results):
+        the driver may update the policy meanwhile (`[ppo] overlap_rollouts`)."""
+        from agents.training.remote_rollout import rollout_seed
+
+        ref = self.ray.put(policy)  # a snapshot: later updates do not reach this rollout
+        return [a.collect.remote(ref, n_steps, rollout_seed(seed, rollout, i))
+                for i, a in enumerate(self.actors)]  # fmt: skip
+
+    def collect_finish(self, pending: list[Any]) -> Any:
+        """Wait for a started `collect` and join its parts in actor order."""
+        from agents.training.remote_rollout import RolloutPart
+
+        joined = RolloutPart.join(self._gather(pending))
         self.active = joined.last_active.copy()  # as after the last step
         return joined
 

@@ -164,6 +164,66 @@ def test_ppo_collects_whole_rollouts_in_the_actors(local_ray) -> None:
         env.close()
 
 
+def _stacked(policy) -> list[np.ndarray]:
+    return [w.numpy().copy() for w in policy.net.weights]
+
+
+def test_overlapped_rollouts_run_one_update_behind(local_ray) -> None:
+    """`overlap_rollouts`: the actors start rollout k + 1 (its own seed, as without the
+    overlap) with the weights the driver has before it trains on rollout k; none is
+    started past the last one, and one started before a stop is dropped at the end."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    from agents.training.config import PPOConfig
+    from agents.training.model import make_model
+
+    env = RayVecEnv(STAGE1, 4, "blue", workers=2, seed=5)
+    seen: list[tuple[str, int, list[np.ndarray]]] = []
+    real_collect, real_start, real_finish = env.collect, env.collect_start, env.collect_finish
+
+    def collect(policy, n_steps, seed, rollout):
+        seen.append(("collect", rollout, _stacked(policy)))
+        return real_collect(policy, n_steps, seed, rollout)
+
+    def start(policy, n_steps, seed, rollout):
+        seen.append(("start", rollout, _stacked(policy)))
+        return real_start(policy, n_steps, seed, rollout)
+
+    def finish(pending):
+        seen.append(("finish", -1, []))
+        return real_finish(pending)
+
+    env.collect, env.collect_start = collect, start  # type: ignore[method-assign]
+    env.collect_finish = finish  # type: ignore[method-assign]
+    try:
+        cfg = PPOConfig(n_steps=32, batch_size=64, n_epochs=1, hidden=(32, 32),
+                        overlap_rollouts=True)  # fmt: skip
+        model = make_model(env, cfg, 0, None)
+        model.learn(3 * 32 * 4)
+        kinds = [(k, r) for k, r, _ in seen]
+        # collect() is start + finish: rollout 0 at once, 1 and 2 ahead, nothing past 2
+        assert kinds == [("collect", 0), ("start", 0), ("finish", -1), ("start", 1),
+                         ("finish", -1), ("start", 2), ("finish", -1)]  # fmt: skip
+        w0, w1, w2 = seen[1][2], seen[3][2], seen[5][2]
+        assert all(np.array_equal(a, b) for a, b in zip(w0, w1, strict=True))  # before update 0
+        assert not all(np.array_equal(a, b) for a, b in zip(w1, w2, strict=True))
+        assert model.num_timesteps == 3 * 32 * 4 and model._ahead is None
+
+        class StopInSecondRollout(BaseCallback):
+            def _on_step(self) -> bool:
+                return self.num_timesteps < 3 * 32 * 4 + 2 * 4
+
+        seen.clear()
+        model.learn(10 * 32 * 4, callback=StopInSecondRollout(), reset_num_timesteps=False)
+        # stopped in rollout 3: rollout 4, started ahead, is waited for and dropped
+        assert [(k, r) for k, r, _ in seen] == [("collect", 3), ("start", 3), ("finish", -1),
+                                               ("start", 4), ("finish", -1)]  # fmt: skip
+        assert model._ahead is None
+        env.reset()  # the actors are idle again
+    finally:
+        env.close()
+
+
 def test_a_dead_worker_is_an_error_that_stops_the_others(local_ray) -> None:
     env = RayVecEnv(STAGE1, 4, "blue", workers=2, seed=0)
     pids = env.pids
@@ -195,9 +255,13 @@ def test_bad_backend_flags_exit_2(tmp_path, capsys) -> None:
     assert main(["train", str(cur), "--workers", "2", "--out", str(tmp_path / "a")]) == 2
     assert main(["train", str(cur), "--backend", "ray", "--workers", "9",
                  "--out", str(tmp_path / "b")]) == 2  # fmt: skip
+    overlap = tmp_path / "overlap.toml"
+    overlap.write_text(cur.read_text().replace("[ppo]", "[ppo]\noverlap_rollouts = true", 1))
+    assert main(["train", str(overlap), "--out", str(tmp_path / "c")]) == 2
     err = capsys.readouterr().err
     assert "--workers" in err and "needs --backend ray" in err and "1..4" in err
-    assert not (tmp_path / "a").exists() and not (tmp_path / "b").exists()
+    assert "[ppo].overlap_rollouts: needs --backend ray" in err
+    assert not any((tmp_path / d).exists() for d in ("a", "b", "c"))
 
 
 # slow (25 s: a local Ray cluster per run): the default suite keeps to ~5 min
