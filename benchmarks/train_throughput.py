@@ -52,7 +52,8 @@ class ZeroCostVecEnv(VecEnv):
 
     def __init__(self, like: VecEnv, episode_len: int = 700):
         super().__init__(like.num_envs, like.observation_space, like.action_space)
-        self._obs = np.zeros((like.num_envs, *like.observation_space.shape), dtype=np.float32)
+        shape = tuple(like.observation_space.shape or ())
+        self._obs = np.zeros((like.num_envs, *shape), dtype=np.float32)
         self._t = np.zeros(like.num_envs, dtype=np.int64)
         self._len = episode_len
 
