@@ -53,8 +53,9 @@ class WarmupPPO(PPO):
         super()._setup_model()
 
     def _excluded_save_params(self) -> list[str]:
-        """The buffer class stays out of the zip (a plain `PPO.load` reads it as before)."""
-        return [*super()._excluded_save_params(), "rollout_buffer_class"]
+        """The buffer class stays out of the zip (a plain `PPO.load` reads it as before), and
+        so does a rollout started ahead (the actors' pending results)."""
+        return [*super()._excluded_save_params(), "rollout_buffer_class", "_ahead"]
 
     def collect_rollouts(self, env, callback, rollout_buffer, n_rollout_steps) -> bool:
         """The fast collection (`agents.training.rollout`) where it applies, else SB3's;

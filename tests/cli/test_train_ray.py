@@ -164,11 +164,19 @@ def test_ppo_collects_whole_rollouts_in_the_actors(local_ray) -> None:
         env.close()
 
 
+def _zip_data(path: Path) -> dict:
+    """The `data` entry of an SB3 zip (the model's saved attributes)."""
+    import zipfile
+
+    with zipfile.ZipFile(path) as z:
+        return json.loads(z.read("data"))
+
+
 def _stacked(policy) -> list[np.ndarray]:
     return [w.numpy().copy() for w in policy.net.weights]
 
 
-def test_overlapped_rollouts_run_one_update_behind(local_ray) -> None:
+def test_overlapped_rollouts_run_one_update_behind(local_ray, tmp_path) -> None:
     """`overlap_rollouts`: the actors start rollout k + 1 (its own seed, as without the
     overlap) with the weights the driver has before it trains on rollout k; none is
     started past the last one, and one started before a stop is dropped at the end."""
@@ -210,7 +218,12 @@ def test_overlapped_rollouts_run_one_update_behind(local_ray) -> None:
         assert model.num_timesteps == 3 * 32 * 4 and model._ahead is None
 
         class StopInSecondRollout(BaseCallback):
+            saved = False
+
             def _on_step(self) -> bool:
+                if not self.saved:  # a checkpoint while a rollout runs ahead
+                    self.model.save(tmp_path / "mid.zip")
+                    self.saved = True
                 return self.num_timesteps < 3 * 32 * 4 + 2 * 4
 
         seen.clear()
@@ -219,6 +232,7 @@ def test_overlapped_rollouts_run_one_update_behind(local_ray) -> None:
         assert [(k, r) for k, r, _ in seen] == [("collect", 3), ("start", 3), ("finish", -1),
                                                ("start", 4), ("finish", -1)]  # fmt: skip
         assert model._ahead is None
+        assert "_ahead" not in json.dumps(_zip_data(tmp_path / "mid.zip"))
         env.reset()  # the actors are idle again
     finally:
         env.close()
