@@ -11,6 +11,7 @@ move between stages and to disk as `agents.policy_io.PolicyWeights`.
 
 from __future__ import annotations
 
+import contextlib
 import copy
 from collections.abc import Sequence
 from dataclasses import replace
@@ -106,12 +107,18 @@ class WarmupPPO(PPO):
             ahead[1].collect_finish(ahead[2])
 
     def learn(self, *args: Any, **kwargs: Any) -> Any:
-        """SB3's learn; a rollout started ahead and not used is dropped at the end."""
+        """SB3's learn; a rollout started ahead and not used is dropped at the end (after
+        an error too, whose own message is the one raised)."""
         try:
-            return super().learn(*args, **kwargs)
-        finally:
+            result = super().learn(*args, **kwargs)
+        except BaseException:
             ahead, self._ahead = self._ahead, None
-            self._drop_ahead(ahead)
+            with contextlib.suppress(Exception):  # e.g. the actors died with the error
+                self._drop_ahead(ahead)
+            raise
+        ahead, self._ahead = self._ahead, None
+        self._drop_ahead(ahead)
+        return result
 
     def set_anchor(self, source: PPO | None = None) -> None:
         """Freeze a copy of `source`'s actor (default: this model's) as the anchor."""
