@@ -87,11 +87,12 @@ class WarmupPPO(PPO):
         size = max(1, n_steps * env.num_envs)
         rollout = self.num_timesteps // size
         seed = self.seed or 0
-        ahead, self._ahead = self._ahead, None
+        ahead = self._ahead
         if ahead is not None and ahead[:2] == (rollout, inner):
+            self._ahead = None
             part = inner.collect_finish(ahead[2])
         else:
-            self._drop_ahead(ahead)
+            self._drop_ahead()
             part = inner.collect(policy, n_steps, seed, rollout)
         # the next rollout runs only if learn() goes on after this one (SB3's loop condition)
         if self.overlap_rollouts and self.num_timesteps + size < self._total_timesteps:
@@ -99,10 +100,10 @@ class WarmupPPO(PPO):
             self._ahead = (rollout + 1, inner, pending)
         return part
 
-    @staticmethod
-    def _drop_ahead(ahead: tuple[int, Any, Any] | None) -> None:
+    def _drop_ahead(self) -> None:
         """Wait for (and drop) a rollout started ahead that will not be trained on, so that
         the actors are idle again (a stop or promotion during the rollout before it)."""
+        ahead, self._ahead = self._ahead, None
         if ahead is not None:
             ahead[1].collect_finish(ahead[2])
 
@@ -112,12 +113,10 @@ class WarmupPPO(PPO):
         try:
             result = super().learn(*args, **kwargs)
         except BaseException:
-            ahead, self._ahead = self._ahead, None
             with contextlib.suppress(Exception):  # e.g. the actors died with the error
-                self._drop_ahead(ahead)
+                self._drop_ahead()
             raise
-        ahead, self._ahead = self._ahead, None
-        self._drop_ahead(ahead)
+        self._drop_ahead()
         return result
 
     def set_anchor(self, source: PPO | None = None) -> None:
