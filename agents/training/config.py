@@ -199,7 +199,7 @@ class CurriculumConfig:
 
 def _check_trainees(cfg: CurriculumConfig, s: StageConfig, where: str, shown: str) -> None:
     """The shared-policy trainees of a stage: distinct, the evaluated trainee among them,
-    none a frozen partner, several only without imitation (DAgger's expert shadows one)."""
+    none a frozen partner (with imitation, the DAgger expert shadows every one of them)."""
     t = s.trainees
     if not t:
         return
@@ -210,13 +210,6 @@ def _check_trainees(cfg: CurriculumConfig, s: StageConfig, where: str, shown: st
     frozen = sorted(set(t) & set(s.partners))
     if frozen:
         raise ConfigError(shown, f"{where}.trainees", f"{frozen} are frozen partners too")
-    if len(t) > 1 and cfg.uses_imitation:
-        raise ConfigError(
-            shown,
-            f"{where}.trainees",
-            "several trainees need mode = 'pure_ppo' or [imitation] enabled = false "
-            "(the DAgger warm-up imitates one trainee)",
-        )
 
 
 NETWORK_SHAPE = ("hidden", "activation", "log_std_init")  # fixed for the whole curriculum

@@ -233,7 +233,7 @@ class CurriculumRunner:
             if not self.resume:  # a fresh stage: forget any earlier imitation in this folder
                 for f in (dagger_file, sdir / IMITATION_CSV, sdir / IMITATION_EPISODES_CSV):
                     f.unlink(missing_ok=True)
-            self.log(f"{stage.name}: imitation warm-up ({stage.trainee})")  # one trainee
+            self.log(f"{stage.name}: imitation warm-up ({' + '.join(stage.learners)})")
             rep = run_dagger(
                 model,
                 env,

@@ -28,6 +28,9 @@ class DaggerProgress:
     iteration: int = 1  # the iteration being collected or fitted (1-based)
     phase: str = "collect"  # "collect": gathering this iteration's data; "fit": data complete
     step_in_iteration: int = 0  # batched env steps of this iteration already collected
+    # samples of this iteration kept (padding of trainees already out is left out);
+    # None in files written before shared-policy DAgger: then one per entry and step
+    samples_in_iteration: int | None = None
     env_steps: int = 0  # trainee steps driven so far (all worlds)
     episodes: int = 0  # the policy's own episodes in this iteration
     clean: int = 0  # of which crash-free and finished

@@ -4,11 +4,13 @@ Each iteration drives the batched worlds with a mix of expert and policy actions
 expert's share falls from 1 to 0 over `expert_iterations`), labels every visited state
 with the expert's action, and fits the actor's mean to the aggregated labels (MSE).
 Executed actions get a little Gaussian noise (`action_noise`, the DART idea) so that the
-data also holds the recoveries from small mistakes. On a scenario that draws its course
-per episode (the track zoo), every iteration starts on a newly drawn course. It stops
-early once the policy's own episodes end crash-free often enough, and keeps the iterate
-whose own episodes were cleanest (DAgger iterates can swing). Only the actor is trained
-here; PPO's value function is warmed up afterwards.
+data also holds the recoveries from small mistakes. With several trainees (one shared
+policy) every trainee has its own expert and every one's states are labelled; samples of
+a trainee already out (padding until its world resets) are left out. On a scenario that
+draws its course per episode (the track zoo), every iteration starts on a newly drawn
+course. It stops early once the policy's own episodes end crash-free often enough, and
+keeps the iterate whose own episodes were cleanest (DAgger iterates can swing). Only the
+actor is trained here; PPO's value function is warmed up afterwards.
 
 A stop request (Ctrl-C, SIGTERM) is honoured within one env step or one minibatch: the
 run saves its state (`agents.training.dagger_state`) and returns; called again with the
@@ -76,9 +78,7 @@ class _Dagger:
 
     def __init__(self, model: PPO, env: BatchedVecEnv, cfg: ImitationConfig, seed: int):
         self.model, self.env, self.cfg, self.seed = model, env, cfg, seed
-        if env.core.n_trainees != 1:  # the expert shadows one vehicle per world
-            raise ValueError(f"DAgger imitates one trainee, the env has {env.core.trainees}")
-        self.panel = ExpertPanel(env.core.world, env.core.slot)
+        self.panel = ExpertPanel(env.core.world, env.core.slots)
         self.rng = np.random.default_rng(seed)
         self.opt = torch.optim.Adam(_actor_params(model), lr=cfg.learning_rate)
         self.p = DaggerProgress()
@@ -117,7 +117,9 @@ class _Dagger:
         self.model.policy.load_state_dict(snap.policy)
         self.opt.load_state_dict(snap.optimizer)
         self.previous, self.best = snap.previous, snap.best
-        n_this = self.p.step_in_iteration * self.env.num_envs
+        n_this = self.p.samples_in_iteration
+        if n_this is None:  # a file from before shared-policy DAgger: one trainee, no padding
+            n_this = self.p.step_in_iteration * self.env.num_envs
         keep = max(0, len(snap.x) - n_this)
         self.x0, self.y0 = snap.x[:keep], snap.y[:keep]
         self.xs, self.ys = [snap.x[keep:]], [snap.y[keep:]]
@@ -136,13 +138,15 @@ class _Dagger:
         if self.obs is None:
             self.obs = env.reset()
             if self.panel.world is not env.core.world:  # a new course: new worlds
-                self.panel = ExpertPanel(env.core.world, env.core.slot)
+                self.panel = ExpertPanel(env.core.world, env.core.slots)
         while p.step_in_iteration < cfg.steps_per_iteration:
             if stop():
                 return False
             expert = self.panel.actions()
-            self.xs.append(self.obs.astype(np.float32, copy=True))
-            self.ys.append(np.clip(expert, -1.0, 1.0).astype(np.float32))
+            live = env.active.copy()  # padding of trainees already out trains nothing
+            self.xs.append(self.obs[live].astype(np.float32))
+            self.ys.append(np.clip(expert[live], -1.0, 1.0).astype(np.float32))
+            p.samples_in_iteration = (p.samples_in_iteration or 0) + int(live.sum())
             with torch.no_grad():
                 mine = _mean_actions(self.model, torch.as_tensor(self.obs)).numpy()
             use_expert = self.rng.random(env.num_envs) < beta
@@ -154,7 +158,7 @@ class _Dagger:
             p.env_steps += env.num_envs
             p.step_in_iteration += 1
             for info in infos:
-                if not info:
+                if not info or info.get("inactive"):  # padding's reset: no episode
                     continue
                 if "episode" in info:
                     on_episode(info, p.env_steps)
@@ -261,6 +265,7 @@ def run_dagger(
         )
         p.iteration += 1
         p.phase, p.step_in_iteration, p.episodes, p.clean = "collect", 0, 0, 0
+        p.samples_in_iteration = 0
         if env.core.course_per_reset:  # a course drawn per episode: a new one per iteration
             run.obs = None
         if done:

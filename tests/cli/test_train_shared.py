@@ -1,5 +1,6 @@
-"""Stages with several trainees of one shared policy (`trainees`): validated, and a tiny
-pure-PPO run trains one network on both AVs' samples."""
+"""Stages with several trainees of one shared policy (`trainees`): validated, the DAgger
+warm-up labels every trainee's states with its own expert, and a tiny pure-PPO run trains
+one network on both AVs' samples."""
 
 from __future__ import annotations
 
@@ -9,7 +10,7 @@ import re
 from pathlib import Path
 
 import pytest
-from conftest import REPO
+from conftest import NO_JITTER, REPO, STAGE4, write_scenario
 from test_train_pure_ppo import pure_text, write
 
 from agents.cli import main
@@ -39,13 +40,13 @@ def test_trainees_are_validated(tmp_path: Path) -> None:
     imitation = re.sub('mode = "pure_ppo"\n', "", text).replace(
         "anchor_coef = 0", "anchor_coef = 0.1"
     )
+    assert load_curriculum(write(tmp_path, imitation)).stages[0].learners == ("blue", "red")
     cases = {
         "must include the trainee": text.replace('["blue", "red"]', '["red"]'),
         "twice": text.replace('["blue", "red"]', '["blue", "blue"]'),
         "frozen partners": text.replace(
             'trainees = ["blue", "red"]', 'trainees = ["blue", "red"]\npartners = { red = "x" }'
         ),
-        "pure_ppo": imitation,
     }
     for words, bad in cases.items():
         with pytest.raises(ConfigError, match=r"trainees|partners"):
@@ -80,3 +81,66 @@ def test_both_avs_train_one_network(tmp_path: Path) -> None:
     with (sdir / "episodes.csv").open() as fh:
         vehicles = {row["vehicle"] for row in csv.DictReader(fh)}
     assert vehicles == {"blue", "red"}
+
+
+def test_the_expert_shadows_every_trainee(tmp_path: Path) -> None:
+    """One expert per world and trainee, entries world-major: each row is what a panel of
+    that trainee alone says."""
+    import numpy as np
+
+    from agents.training.expert import ExpertPanel
+    from agents.training.vec_env import BatchedVecEnv
+
+    env = BatchedVecEnv(write_scenario(tmp_path, STAGE4, NO_JITTER), 2, ("blue", "red"))
+    try:
+        env.reset()
+        world, slots = env.core.world, list(env.core.slots)
+        driving = ExpertPanel(world, slots)
+        for _ in range(150):  # into the first bend, where the two lanes' experts differ
+            env.step(driving.actions())
+        both = ExpertPanel(world, slots).actions()
+        alone = [ExpertPanel(world, [s]).actions() for s in slots]
+        assert both.shape == (4, 2)
+        np.testing.assert_array_equal(both[0::2], alone[0])
+        np.testing.assert_array_equal(both[1::2], alone[1])
+        assert not np.array_equal(alone[0], alone[1])  # two cars, two lanes
+    finally:
+        env.close()
+
+
+def test_dagger_fits_one_network_on_both_trainees(tmp_path: Path, monkeypatch) -> None:
+    """Shared-policy DAgger: every active entry's state is a sample (padding is not), and a
+    run stopped mid-collection continues with the same data."""
+
+    from agents.training.config import ImitationConfig, PPOConfig
+    from agents.training.dagger_state import load_snapshot
+    from agents.training.imitation import run_dagger
+    from agents.training.model import make_model
+    from agents.training.vec_env import BatchedVecEnv
+
+    body = NO_JITTER + "[episode]\ntime_limit_s = 2.0\n"
+    env = BatchedVecEnv(write_scenario(tmp_path, STAGE4, body), 2, ("blue", "red"), seed=1)
+    live: list[int] = []
+    step = env.step
+    monkeypatch.setattr(env, "step", lambda a: (live.append(int(env.active.sum())), step(a))[1])
+    try:
+        model = make_model(env, PPOConfig(hidden=(16,)), 1, None)
+        imit = ImitationConfig(iterations=2, steps_per_iteration=30, expert_iterations=1,
+                               epochs=1, min_episodes=1000)  # fmt: skip
+        calls = {"n": 0}
+
+        def stop() -> bool:  # once, in the second iteration's collection
+            calls["n"] += 1
+            return calls["n"] == 45
+
+        state = tmp_path / "dagger.pt"
+        first = run_dagger(model, env, imit, 1, log=lambda m: None, stop=stop, state_file=state)
+        assert first.interrupted
+        snap = load_snapshot(state)
+        assert len(snap.x) == sum(live) and len(snap.y) == len(snap.x)
+        rep = run_dagger(model, env, imit, 1, log=lambda m: None, state_file=state)
+        assert not rep.interrupted and rep.iterations == 2
+        assert rep.samples == sum(live)  # every trainee's active states, both iterations
+        assert rep.env_steps == 2 * 30 * 4  # 60 batched steps of 2 worlds x 2 trainees
+    finally:
+        env.close()
