@@ -61,10 +61,16 @@ class WarmupPPO(PPO):
     def collect_rollouts(self, env, callback, rollout_buffer, n_rollout_steps) -> bool:
         """The fast collection (`agents.training.rollout`) where it applies, else SB3's;
         worlds in Ray actors collect whole rollouts there (`remote_rollout`)."""
-        if self.fast_collection and supports_fast_collection(self):
-            remote = self._remote_rollout(env, n_rollout_steps)
-            if remote is not None:
-                return collect_remote(self, env, remote, callback, rollout_buffer)
+        fast = self.fast_collection and supports_fast_collection(self)
+        remote = self._remote_rollout(env, n_rollout_steps) if fast else None
+        if remote is None and self.overlap_rollouts:  # never on-policy without a word
+            raise ValueError(
+                "overlap_rollouts needs worlds in Ray actors that collect whole rollouts "
+                "(train --backend ray); this env steps in the process that updates"
+            )
+        if remote is not None:
+            return collect_remote(self, env, remote, callback, rollout_buffer)
+        if fast:
             return collect_rollouts(self, env, callback, rollout_buffer, n_rollout_steps)
         return super().collect_rollouts(env, callback, rollout_buffer, n_rollout_steps)
 

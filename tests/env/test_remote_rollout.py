@@ -80,3 +80,17 @@ def test_reward_scale_is_applied_in_the_worker(tmp_path) -> None:
 def test_rollout_seeds_differ_per_worker_and_rollout() -> None:
     seeds = {rollout_seed(0, r, w) for r in range(4) for w in range(3)}
     assert len(seeds) == 12 and rollout_seed(0, 1, 2) == rollout_seed(0, 1, 2)
+
+
+def test_overlap_on_a_local_env_is_an_error(tmp_path) -> None:
+    """`overlap_rollouts` on worlds that step in the updating process is refused by the
+    model itself (not only by the train command): never on-policy PPO without a word."""
+    env = BatchedVecEnv(write_scenario(tmp_path, STAGE4), 1, "blue", seed=1)
+    try:
+        cfg = PPOConfig(n_steps=8, batch_size=8, n_epochs=1, hidden=(16,), overlap_rollouts=True)
+        model = make_model(env, cfg, 0, None)
+        with pytest.raises(ValueError, match="overlap_rollouts needs worlds in Ray actors"):
+            model.learn(16)
+        assert model.num_timesteps == 0
+    finally:
+        env.close()
