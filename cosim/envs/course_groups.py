@@ -25,6 +25,7 @@ from typing import Any
 
 import numpy as np
 
+from cosim.envs.batched import trainee_names
 from cosim.envs.common import action_array, as_config
 from cosim.errors import CoopDriveError
 from cosim.scenario.schema import ScenarioConfig
@@ -66,7 +67,8 @@ def group_seed(seed: int | None, group: int) -> int | None:
 class _Group:
     """One group's `BatchedCore`, moved to a new course after `every` ended episodes
     (``redraw_every_episodes``; 0 = never): the running episodes are cut (done, truncated,
-    with their terminal observation and statistics) and the group fully reset."""
+    with their terminal observation and statistics; padding entries as at a reset) and the
+    group fully reset. A step also returns which entries are active afterwards."""
 
     def __init__(self, core: Any, index: int, every: int):
         self.core, self.index, self.every = core, index, every
@@ -80,27 +82,36 @@ class _Group:
 
     def step(self, actions: np.ndarray) -> tuple:
         obs, rew, done, infos = self.core.step(actions)
-        self.ended += int(done.sum())
+        self.ended += sum(1 for i in infos if "episode" in i)
         if not self.every or self.ended < self.every:
-            return obs, rew, done, infos
+            return obs, rew, done, infos, self.core.active.copy()
         from cosim.envs.common import vehicle_info
 
         core = self.core
-        for w in np.flatnonzero(~done):
-            info = vehicle_info(core.world.snapshot(), int(w), core.slot)
-            info["terminal_observation"] = obs[w].copy()
+        T = core.n_trainees
+        for e in np.flatnonzero(~done):
+            w, t = divmod(int(e), T)
+            if not core.active[e]:  # padding of a trainee already out: no episode
+                infos[e] = {"terminal_observation": obs[e].copy(), "inactive": True}
+                continue
+            info = vehicle_info(core.world.snapshot(), w, int(core.slots[t]))
+            info["terminal_observation"] = obs[e].copy()
             info["TimeLimit.truncated"] = True
-            info["episode"] = {"r": float(core._ep_return[w]), "l": int(core._ep_len[w])}
-            infos[w] = info
+            info["episode"] = {"r": float(core._ep_return[e]), "l": int(core._ep_len[e])}
+            infos[e] = info
         self.ended, self.redraws = 0, self.redraws + 1
         base = 0 if self.seed is None else self.seed
         seed = int(np.random.SeedSequence([base, self.index, self.redraws]).generate_state(1)[0])
         obs = core.reset(seed % (2**31 - 1))
-        return obs, rew, np.ones_like(done), infos
+        return obs, rew, np.ones_like(done), infos, core.active.copy()
 
 
 def _group_main(
-    conn: Connection, cfg: ScenarioConfig, n_worlds: int, trainee: str, course_index: int
+    conn: Connection,
+    cfg: ScenarioConfig,
+    n_worlds: int,
+    trainees: tuple[str, ...],
+    course_index: int,
 ) -> None:
     """A group's process: one BatchedCore; ("reset", seed) / ("step", actions) /
     ("course", None) in, ("ok", value) or ("error", traceback) out, None to stop."""
@@ -109,7 +120,7 @@ def _group_main(
 
     core = None
     try:
-        core = BatchedCore(cfg, n_worlds, trainee, course_index=course_index)
+        core = BatchedCore(cfg, n_worlds, trainees, course_index=course_index)
         gen = cfg.track.generator
         every = gen.redraw_every_episodes if gen is not None and gen.draw == "episode" else 0
         group = _Group(core, course_index, every)
@@ -137,7 +148,8 @@ def _group_main(
 
 
 class CourseGroupsCore:
-    """`n_worlds` episodes of `trainee` in `groups` processes, each on its own course."""
+    """`n_worlds` episodes of the trainees in `groups` processes, each on its own course;
+    entries world-major (world w's trainees together), as `BatchedCore`'s."""
 
     render_mode = None
 
@@ -151,19 +163,15 @@ class CourseGroupsCore:
         course_index: int = 0,
     ):
         cfg = as_config(scenario)
-        if not isinstance(trainee, str):
-            if len(trainee) != 1:
-                raise ValueError(
-                    f"courses_at_once = {groups} takes one trainee, got {list(trainee)}: "
-                    "several trainees (a shared policy) need courses_at_once = 1"
-                )
-            trainee = trainee[0]
         self.cfg = cfg
-        self.trainee = trainee
+        self.trainees = trainee_names(trainee)
+        self.trainee = self.trainees[0]
+        self.n_trainees = len(self.trainees)
         self.n_worlds = n_worlds
-        self.n_entries = n_worlds  # one trainee: one entry per world
+        self.n_entries = n_worlds * self.n_trainees
         self.sizes = split_worlds(n_worlds, groups)
-        self.bounds = np.cumsum([0, *self.sizes])
+        self.bounds = np.cumsum([0, *self.sizes]) * self.n_trainees  # entries per group
+        self._active = np.ones(self.n_entries, dtype=bool)
         ctx = mp.get_context("spawn")
         self._conns: list[Connection] = []
         self._procs: list[Any] = []
@@ -171,7 +179,7 @@ class CourseGroupsCore:
             for g, b in enumerate(self.sizes):
                 parent, child = ctx.Pipe()
                 index = course_index * groups + g
-                proc = ctx.Process(target=_group_main, args=(child, cfg, b, trainee, index),
+                proc = ctx.Process(target=_group_main, args=(child, cfg, b, self.trainees, index),
                                    daemon=True, name=f"coopdrive-course-group-{g}")  # fmt: skip
                 proc.start()
                 child.close()
@@ -185,8 +193,9 @@ class CourseGroupsCore:
 
     @property
     def active(self) -> np.ndarray:
-        """Every entry is real (one trainee per world: no padding)."""
-        return np.ones(self.n_entries, dtype=bool)
+        """(E,) bool: which entries of the last observations are a trainee racing (the
+        groups' own `active`, in group order; all True with one trainee)."""
+        return self._active
 
     @property
     def world(self) -> Any:
@@ -219,15 +228,20 @@ class CourseGroupsCore:
         """Reset every group (its SUMO restarted; a new course with draw = 'episode')."""
         for g, c in enumerate(self._conns):
             c.send(("reset", group_seed(seed, g)))
-        return np.concatenate(self._gather())
+        obs = np.concatenate(self._gather())
+        self._active = np.ones(self.n_entries, dtype=bool)
+        return obs
 
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[dict]]:
-        """One step of every world: (obs (B, d), reward (B,), done (B,), infos)."""
-        acts = action_array(actions, (self.n_worlds, 2), f"actions of {self.n_worlds} worlds")
+        """One step of every world: (obs (E, d), reward (E,), done (E,), infos), E = B * T."""
+        B, T = self.n_worlds, self.n_trainees
+        what = f"actions of {B} worlds" + (f" x {T} trainees" if T > 1 else "")
+        acts = action_array(actions, (self.n_entries, 2), what)
         for g, c in enumerate(self._conns):
             c.send(("step", acts[self.bounds[g] : self.bounds[g + 1]]))
         parts = self._gather()
         infos: list[dict] = [i for p in parts for i in p[3]]
+        self._active = np.concatenate([p[4] for p in parts])
         return (
             np.concatenate([p[0] for p in parts]),
             np.concatenate([p[1] for p in parts]),

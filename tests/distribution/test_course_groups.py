@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import NO_JITTER, STAGE1, write_scenario
+from conftest import NO_JITTER, STAGE1, STAGE4, write_scenario
 
 from cosim.scenario.loader import load_scenario
 
@@ -73,3 +73,35 @@ def test_a_group_moves_to_a_new_course_between_episodes(tmp_path, closer) -> Non
         seen.append(tuple(env.core.courses()))
     assert cut > 0
     assert len({c[0] for c in seen}) > 1  # group 0 drove more than one course
+
+
+def test_two_groups_with_two_trainees_each(tmp_path, closer) -> None:
+    """A shared policy on several courses at once: B x T entries world-major across the
+    groups; a trainee out early is padding (zeros, inactive) until its world resets, as in
+    one process, and the same seed repeats."""
+    from agents.training.vec_env import BatchedVecEnv
+
+    cfg = load_scenario(write_scenario(tmp_path, STAGE4, BODY.format(draw="world")))
+    env = closer(BatchedVecEnv(cfg, 2, ("blue", "red"), seed=5))
+    assert env.num_envs == 4 and env.core.bounds.tolist() == [0, 2, 4]
+    acts = np.tile([[0.0, 0.6], [1.0, 1.0]], (2, 1))  # red (odd entries) steers off the road
+
+    def run() -> tuple[np.ndarray, list]:
+        env.seed(5)
+        obs, seen = [env.reset()], []
+        for _ in range(35):
+            env.step_async(acts)
+            o, _, d, infos = env.step_wait()
+            active = env.active.copy()
+            assert not o[~active].any()  # padding observations are zeros
+            obs.append(o)
+            seen.append((d.tolist(), active.tolist(), [sorted(i) for i in infos]))
+        return np.stack(obs), seen
+
+    first, seen = run()
+    assert any(not all(a) for _, a, _ in seen)  # red crashed out before its world ended
+    assert not any(a[e] is False for _, a, _ in seen for e in (0, 2))  # blue never
+    assert any("inactive" in i for _, _, infos in seen for i in infos)  # padding's reset
+    again, seen_again = run()
+    np.testing.assert_array_equal(first, again)
+    assert seen == seen_again
