@@ -156,6 +156,15 @@ class StageConfig:
         ge=0,
         le=1,
     )
+    confirm_top: int = spec(
+        0,
+        doc="after PPO, race the K best evaluated weights again on `confirm_laps` fresh "
+        "validation races and keep the best of that round (0 = keep the best periodic "
+        "evaluation): the best of many short noisy evaluations is biased up",
+        ge=0,
+        le=10,
+    )
+    confirm_laps: int = spec(100, doc="races per candidate of the confirmation round", ge=1)
 
     @property
     def learners(self) -> tuple[str, ...]:

@@ -50,6 +50,12 @@ REPO_ROOT = Path(__file__).resolve().parents[2]  # the checkout (manifests name 
 
 IMITATION_CSV = "imitation.csv"  # one row per DAgger iteration (its env steps: curves' x axis)
 IMITATION_EPISODES_CSV = "imitation_episodes.csv"  # episodes driven during imitation
+# what a stage run leaves in its folder: a run without --resume starts without any of it
+# (an old state.json made a fresh run keep the earlier run's best weights)
+STAGE_OUTPUTS = (
+    "state.json", "evals.csv", "confirm.csv", "episodes.csv", "best.npz",
+    "candidate.npz", "checkpoint.zip", "final.zip", "policy.npz", "manifest.json",
+)  # fmt: skip
 IMITATION_COLUMNS = [
     "iteration",
     "env_steps",
@@ -147,6 +153,9 @@ class CurriculumRunner:
         t0 = time.perf_counter()
         sdir = self.stage_dir(stage)
         sdir.mkdir(parents=True, exist_ok=True)
+        if not self.resume:  # a fresh stage: nothing of an earlier run in this folder
+            for f in [*STAGE_OUTPUTS, *(p.name for p in sdir.glob("top_*.npz"))]:
+                (sdir / f).unlink(missing_ok=True)
         seed = self.cfg.seed + 1000 * index
         partners = self._partner_policies(stage)
         train_cfg = with_policies(load_scenario(stage.scenario), partners)
@@ -272,7 +281,7 @@ class CurriculumRunner:
             self.cfg, stage, model, sdir, partners, evaluator, state,
             self._save_state, self.should_stop, self.log,
         )  # fmt: skip
-        promoted = False
+        promoted = bool(state.get("promoted"))  # a stop in the confirmation round: no more PPO
         if "best" not in state and model.num_timesteps == 0:
             evaluate(0)  # what imitation alone achieved
         elif state.get("pending_eval_steps") == model.num_timesteps:
@@ -321,8 +330,16 @@ class CurriculumRunner:
                 save_atomic(model, sdir / "checkpoint.zip")
                 return StageOutcome(True)
         save_atomic(model, sdir / "final.zip")
-        shutil.copyfile(sdir / "best.npz", sdir / "policy.npz")
         state["promoted"] = promoted
+        kept = sdir / "best.npz"
+        if stage.confirm_top > 0:
+            self._save_state(sdir, state)
+            confirmed = evaluate.confirm()
+            if confirmed is None:
+                save_atomic(model, sdir / "checkpoint.zip")
+                return StageOutcome(True)
+            kept = confirmed
+        shutil.copyfile(kept, sdir / "policy.npz")
         return StageOutcome(False)
 
     # -- state and manifests ---------------------------------------------------------------
@@ -371,13 +388,15 @@ class CurriculumRunner:
                 "layouts": selection_set(load_scenario(stage.eval_scenario)),
                 "races": stage.eval_laps,
                 "seed": EVAL_SEED_OFFSET + self.cfg.seed,
+                "confirm_top": stage.confirm_top,  # 0: the best periodic evaluation kept
             },
             "promoted": bool(state.get("promoted", False)),
             "wall_time_s": round(float(state.get("wall_s_before", 0.0)), 1),
             "commit": git_commit(),
             "commit_dirty": git_dirty(),
             "provenance": provenance(stage.scenario),
-            "evaluation": state.get("best"),
+            "evaluation": state.get("kept", state.get("best")),  # the kept weights' own
+            "confirmation": state.get("confirmation"),  # None without confirm_top
             # the same evaluation before any PPO update: imitation only (pure PPO: the start)
             "start_evaluation": state.get("start_evaluation"),
             "imitation": imitation,

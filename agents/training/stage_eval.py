@@ -5,11 +5,18 @@ saves the model's weights as ``candidate.npz``, races them in the evaluation pro
 appends a row to ``evals.csv``, copies better weights to ``best.npz`` and says whether
 the stage may be promoted. Its bookkeeping lives in the stage's ``state`` dict so that
 ``--resume`` redoes an evaluation a stop cut short.
+
+With ``confirm_top = K`` it also keeps the K best evaluated weights (``top_<steps>.npz``),
+and `confirm` races them again after PPO on ``confirm_laps`` fresh validation races (its
+own seed) and names the best of that round: the best of many short evaluations is the
+luckiest as often as the best (measured: 55 % of 20 races, 34 % of 100), and a second,
+longer round on the same validation scenario removes that bias without a test course.
 """
 
 from __future__ import annotations
 
 import csv
+import functools
 import shutil
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -23,6 +30,8 @@ from agents.training.evaluation import Evaluator
 from agents.training.model import WarmupPPO, export_weights
 
 EVAL_SEED_OFFSET = 7  # evaluation races use seed curriculum.seed + this
+CONFIRM_SEED_OFFSET = 8  # the confirmation round's races: other races than the periodic ones
+CONFIRM_CSV = "confirm.csv"
 EVAL_COLUMNS = [
     "stage",
     "timesteps",
@@ -113,12 +122,86 @@ class StageEvaluation:
             shutil.copyfile(cand, sdir / "best.npz")
             state["best"] = {**res, "timesteps": steps}
             self.save_state(sdir, state)
+        if stage.confirm_top > 0:
+            self._keep_top(cand, {**res, "timesteps": steps})
         self.log(f"  eval at {steps} steps: {eval_summary(res)}")
         return (
             steps >= stage.min_ppo_steps
             and res["crash_free"] >= stage.promote_crash_free
             and in_lane(res, stage.min_own_lane_share)
         )
+
+    def _rank(self, rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
+        """`rows` best first, by `is_better` (the lane rule, crash-free share, lap time)."""
+        share = self.stage.min_own_lane_share
+
+        def order(a: dict[str, Any], b: dict[str, Any]) -> int:
+            return -1 if is_better(a, b, share) else (1 if is_better(b, a, share) else 0)
+
+        return sorted(rows, key=functools.cmp_to_key(order))
+
+    def _keep_top(self, cand: Path, res: dict[str, Any]) -> None:
+        """Keep the candidate's weights if it is among the stage's `confirm_top` best."""
+        sdir, state = self.sdir, self.state
+        name = f"top_{res['timesteps']}.npz"
+        tops = [t for t in state.get("tops", []) if t["timesteps"] != res["timesteps"]]
+        tops = self._rank([*tops, {**res, "file": name}])
+        kept, dropped = tops[: self.stage.confirm_top], tops[self.stage.confirm_top :]
+        if any(t["file"] == name for t in kept):
+            shutil.copyfile(cand, sdir / name)
+        for t in dropped:
+            (sdir / t["file"]).unlink(missing_ok=True)
+        state["tops"] = kept
+        self.save_state(sdir, state)
+
+    def confirm(self) -> Path | None:
+        """Race every kept top candidate on `confirm_laps` races (seed curriculum.seed +
+        CONFIRM_SEED_OFFSET; rows in ``confirm.csv``) and return the best one's weights;
+        None if a stop cut the round short (the races done are kept for --resume)."""
+        stage, sdir, state = self.stage, self.sdir, self.state
+        if not state.get("tops"):  # a stage begun before confirm_top was set
+            self.log("  no candidates kept for a confirmation round; keeping best.npz")
+            return sdir / "best.npz"
+        done = state.setdefault("confirmed", {})
+        for top in state.get("tops", []):
+            key = str(top["timesteps"])
+            if key in done:
+                continue
+            res = self.evaluator.evaluate(
+                stage.eval_scenario,
+                {**dict.fromkeys(stage.learners, sdir / top["file"]), **self.partners},
+                stage.trainee,
+                stage.confirm_laps,
+                CONFIRM_SEED_OFFSET + self.cfg.seed,
+                should_stop=self.should_stop,
+            )
+            if res is None:
+                self.log("  confirmation stopped; it goes on with --resume")
+                return None
+            append_eval_row(sdir / CONFIRM_CSV, stage.name, top["timesteps"], res)
+            done[key] = {**res, "timesteps": top["timesteps"]}
+            self.save_state(sdir, state)
+            self.log(f"  confirm {top['timesteps']} steps: {eval_summary(res)}")
+        ranked = self._rank([done[str(t["timesteps"])] for t in state.get("tops", [])])
+        kept = next(t for t in state["tops"] if t["timesteps"] == ranked[0]["timesteps"])
+        state["confirmation"] = {
+            "races": stage.confirm_laps,
+            "seed": CONFIRM_SEED_OFFSET + self.cfg.seed,
+            "kept_timesteps": kept["timesteps"],
+            "candidates": [
+                {"timesteps": t["timesteps"], "evaluation": _short(t),
+                 "confirmation": _short(done[str(t["timesteps"])])}
+                for t in state["tops"]
+            ],
+        }  # fmt: skip
+        state["kept"] = {k: v for k, v in kept.items() if k != "file"}
+        self.save_state(sdir, state)
+        return sdir / kept["file"]
+
+
+def _short(res: dict[str, Any]) -> dict[str, Any]:
+    """The figures of an evaluation a manifest lists for each confirmed candidate."""
+    return {k: res.get(k) for k in ("laps", "crash_free", "accidents", "mean_lap_time_s")}
 
 
 def eval_summary(res: dict[str, Any]) -> str:
