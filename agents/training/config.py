@@ -156,6 +156,12 @@ class StageConfig:
         ge=0,
         le=1,
     )
+    imitate: bool = spec(
+        True,
+        doc="run the curriculum's DAgger warm-up at this stage's start (false: PPO straight "
+        "from the start weights, e.g. a PPO-only stage after an imitated one; the anchor, if "
+        "any, is then those weights)",
+    )
     confirm_top: int = spec(
         0,
         doc="after PPO, race the K best evaluated weights again on `confirm_laps` fresh "
@@ -193,6 +199,10 @@ class CurriculumConfig:
     def uses_imitation(self) -> bool:
         """Whether stages start with the DAgger warm-up (never in pure-PPO mode)."""
         return self.mode != "pure_ppo" and self.imitation.enabled
+
+    def imitates(self, stage: StageConfig) -> bool:
+        """Whether `stage` starts with the DAgger warm-up."""
+        return self.uses_imitation and stage.imitate
 
     def ppo_for(self, stage: StageConfig) -> PPOConfig:
         """The PPO settings of `stage`: [ppo] with the stage's own `ppo` table over it."""

@@ -161,7 +161,7 @@ class CurriculumRunner:
         train_cfg = with_policies(load_scenario(stage.scenario), partners)
         # the imitation warm-up needs its worlds in this process (one course at a time);
         # a stage resumed past it (checkpoint or imitation result saved) goes to PPO's
-        imitating = self.cfg.uses_imitation and self._saved_start(sdir) is None
+        imitating = self.cfg.imitates(stage) and self._saved_start(sdir) is None
         one = in_one_process(train_cfg) if imitating else train_cfg
         env = BatchedVecEnv(one, self.cfg.n_worlds, stage.learners, seed=seed)
         state = self._load_state(sdir)
@@ -238,7 +238,7 @@ class CurriculumRunner:
             import_weights(model, silence_inputs(init, input_rows(layout, stage.silent_inputs)))
         if stage.start_log_std is not None:
             set_log_std(model, stage.start_log_std)
-        if self.cfg.uses_imitation:
+        if self.cfg.imitates(stage):
             if not self.resume:  # a fresh stage: forget any earlier imitation in this folder
                 for f in (dagger_file, sdir / IMITATION_CSV, sdir / IMITATION_EPISODES_CSV):
                     f.unlink(missing_ok=True)

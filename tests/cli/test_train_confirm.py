@@ -92,3 +92,16 @@ def test_top_candidates_and_the_round_without_training(tmp_path: Path) -> None:
     assert ev.state["confirmation"]["kept_timesteps"] == 300  # 0.6 of 5 beats 0.4 of 5
     assert ev.state["kept"]["crash_free"] == 0.7  # its periodic evaluation, for the manifest
     assert ev.confirm() == kept and raced == ["top_100.npz", "top_300.npz"]  # not raced again
+
+
+def test_a_stage_may_skip_the_warm_up() -> None:
+    """`imitate = false`: PPO straight from the start weights in an imitation curriculum."""
+    from conftest import REPO
+
+    from agents.training.config import load_curriculum
+
+    cfg = load_curriculum(REPO / "scenarios" / "curriculum_dist_shared_chain.toml")
+    assert cfg.uses_imitation
+    assert [cfg.imitates(s) for s in cfg.stages] == [True] * 5 + [False]
+    last = cfg.stages[-1]
+    assert last.confirm_top == 3 and cfg.ppo_for(last).anchor_coef == 0.0
