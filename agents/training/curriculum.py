@@ -407,5 +407,5 @@ class CurriculumRunner:
         tmp.replace(sdir / "manifest.json")
         self.log(
             f"{stage.name}: done in {manifest['wall_time_s']} s, "
-            f"{manifest['steps']['total']} steps, best evaluation {state.get('best')}"
+            f"{manifest['steps']['total']} steps, kept weights' evaluation {manifest['evaluation']}"
         )
