@@ -55,6 +55,7 @@ IMITATION_EPISODES_CSV = "imitation_episodes.csv"  # episodes driven during imit
 STAGE_OUTPUTS = (
     "state.json", "evals.csv", "confirm.csv", "episodes.csv", "best.npz",
     "candidate.npz", "checkpoint.zip", "final.zip", "policy.npz", "manifest.json",
+    "imitation.zip", "imitation_state.pt", IMITATION_CSV, IMITATION_EPISODES_CSV,
 )  # fmt: skip
 IMITATION_COLUMNS = [
     "iteration",
@@ -238,10 +239,7 @@ class CurriculumRunner:
             import_weights(model, silence_inputs(init, input_rows(layout, stage.silent_inputs)))
         if stage.start_log_std is not None:
             set_log_std(model, stage.start_log_std)
-        if self.cfg.imitates(stage):
-            if not self.resume:  # a fresh stage: forget any earlier imitation in this folder
-                for f in (dagger_file, sdir / IMITATION_CSV, sdir / IMITATION_EPISODES_CSV):
-                    f.unlink(missing_ok=True)
+        if self.cfg.imitates(stage):  # a fresh stage's folder was cleared in _run_stage
             self.log(f"{stage.name}: imitation warm-up ({' + '.join(stage.learners)})")
             rep = run_dagger(
                 model,

@@ -163,7 +163,7 @@ class StageEvaluation:
             self.log("  no candidates kept for a confirmation round; keeping best.npz")
             return sdir / "best.npz"
         done = state.setdefault("confirmed", {})
-        for top in state.get("tops", []):
+        for top in state["tops"]:
             key = str(top["timesteps"])
             if key in done:
                 continue
@@ -182,7 +182,7 @@ class StageEvaluation:
             done[key] = {**res, "timesteps": top["timesteps"]}
             self.save_state(sdir, state)
             self.log(f"  confirm {top['timesteps']} steps: {eval_summary(res)}")
-        ranked = self._rank([done[str(t["timesteps"])] for t in state.get("tops", [])])
+        ranked = self._rank([done[str(t["timesteps"])] for t in state["tops"]])
         kept = next(t for t in state["tops"] if t["timesteps"] == ranked[0]["timesteps"])
         state["confirmation"] = {
             "races": stage.confirm_laps,
