@@ -392,9 +392,9 @@ def add_lap_avs(api: Any, route_id: str) -> None:
     """The two AVs of `lap_poses` into a bare libsumo, as the bridge adds controlled cars."""
     from cosim.scenario.loader import load_scenario
     from cosim.sumo.bridge import (
-        CONTROLLED_SPEED_FACTOR,
         LANE_CHANGE_MODE_CONTROLLED,
         SPEED_MODE_CONTROLLED,
+        controlled_speed_factor,
     )
     from cosim.vehicle.params import vehicle_params
 
@@ -403,11 +403,13 @@ def add_lap_avs(api: Any, route_id: str) -> None:
     api.vehicletype.setLength("av", p.length_m)
     api.vehicletype.setWidth("av", p.width_m)
     api.vehicletype.setMaxSpeed("av", p.top_speed_mps)
+    slowest = min(api.lane.getMaxSpeed(ln) for ln in api.lane.getIDList())
+    factor = controlled_speed_factor(p.top_speed_mps, slowest)
     for vid in LAP_AV_IDS:
         api.vehicle.add(vid, route_id, typeID="av", depart="now", departSpeed="0")
         api.vehicle.setSpeedMode(vid, SPEED_MODE_CONTROLLED)
         api.vehicle.setLaneChangeMode(vid, LANE_CHANGE_MODE_CONTROLLED)
-        api.vehicle.setSpeedFactor(vid, CONTROLLED_SPEED_FACTOR)
+        api.vehicle.setSpeedFactor(vid, factor)
 
 
 def add_floor_boxes(api: Any, edge: str, stop_s: float, *, keep_lane: bool) -> None:

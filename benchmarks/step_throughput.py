@@ -89,7 +89,7 @@ class WorldCase:
             cfg = load_scenario(common.SCENARIOS / "stage4_bidirectional.toml")
             n_bg = 0
         else:
-            _, n_avs, n_bg = name.split("_")
+            _, n_avs, n_bg = name.removesuffix("_prof").split("_")
             self._tmp = tempfile.TemporaryDirectory(prefix="coopdrive_bench_")
             cfg = load_scenario(common.write_many_av_scenario(Path(self._tmp.name), int(n_avs)))
             n_bg = int(n_bg)

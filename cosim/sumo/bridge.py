@@ -33,17 +33,16 @@ from cosim.sumo.types import (
     validate_network,
 )
 from cosim.sumo.vehicles import (
-    CONTROLLED_SPEED_FACTOR,
     KEEP_ROUTE_FREE,
     LANE_CHANGE_MODE_CONTROLLED,
     MATCH_THRESHOLD_M,
     OBSTACLE_STOP_S,
     SPEED_MODE_CONTROLLED,
     VehicleCommands,
+    controlled_speed_factor,
 )
 
 __all__ = [
-    "CONTROLLED_SPEED_FACTOR",
     "KEEP_ROUTE_FREE",
     "LANE_CHANGE_MODE_CONTROLLED",
     "MATCH_THRESHOLD_M",
@@ -51,6 +50,7 @@ __all__ = [
     "SPEED_MODE_CONTROLLED",
     "SumoBridge",
     "SumoVehicles",
+    "controlled_speed_factor",
     "sumo_binary",
     "validate_network",
 ]

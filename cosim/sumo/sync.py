@@ -304,7 +304,8 @@ class SumoSync:
         Also checks, cheaply, that SUMO still holds our obstacles: fewer vehicles than ours
         in the count SUMO returns, or every `_CHECK_EVERY` steps, a full look."""
         assert self.bridge is not None
-        count = self.bridge.vehicles.vehicle_count()
+        ids = self.bridge.vehicles.vehicle_id_list()
+        count = len(ids)
         self._steps += 1
         if count < len(self._exclude) or (
             self._steps % _CHECK_EVERY == 0 and any(self._obstacles.values())
@@ -312,7 +313,7 @@ class SumoSync:
             self.check_obstacles()
         if count == len(self._exclude):
             return SumoCars.empty()  # only ours are in the network: nothing to read
-        v = self.bridge.vehicles.read_vehicles(self._exclude)
+        v = self.bridge.vehicles.read_vehicles(self._exclude, ids)
         if not v.ids:
             return SumoCars.empty()
         if self.n_worlds == 1:  # one world: every car is in it, at offset 0

@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from cosim.errors import SimulationError
-from cosim.sumo.bulk_read import INVALID_POSITION, read_all
+from cosim.sumo.bulk_read import INVALID_POSITION, ReadCache, read_all
 from cosim.sumo.coords import (
     centre_to_front_bumper,
     front_bumper_to_centre,
@@ -34,8 +34,9 @@ if TYPE_CHECKING:
 SPEED_MODE_CONTROLLED = 32  # all of SUMO's speed checks off: our dynamics decide the speed
 LANE_CHANGE_MODE_CONTROLLED = 0  # SUMO never changes a controlled vehicle's lane
 # SUMO reports a moved vehicle's speed (from its displacement) capped at speed limit *
-# speed factor: a large factor leaves only the type's max speed as the cap
-CONTROLLED_SPEED_FACTOR = 10.0
+# speed factor, so a controlled vehicle's factor lifts that cap above its type's max speed
+# on every lane of the network (`controlled_speed_factor`), this much above
+SPEED_CAP_MARGIN = 1.1
 KEEP_ROUTE_FREE = 2  # moveToXY: exact pose, any lane or off-road, route adapted
 # moveToXY looks for lanes within this radius [m] to map the pose onto; the default (100 m)
 # makes SUMO scan every long edge nearby (measured 41 us -> 24 us per call on the urban
@@ -44,6 +45,15 @@ MATCH_THRESHOLD_M = 10.0
 OBSTACLE_STOP_S = 1e6  # [s] how long an obstacle's stop lasts (for ever, in practice)
 
 _FEW = 8  # up to this many moved vehicles, convert poses with math instead of numpy
+
+
+def controlled_speed_factor(type_max_speed_mps: float, min_lane_speed_mps: float) -> float:
+    """The speed factor of a controlled vehicle: just enough that lane limit x factor stays
+    above the type's max speed on the slowest lane, so only the type's max speed caps the
+    speed SUMO reports. Not larger: SUMO widens every car's leader and follower search by
+    the largest speed factor in the network, and a factor of 10 doubled the cost of
+    `simulationStep` with 100 SUMO cars (benchmarks/README.md); the results stay the same."""
+    return max(1.0, SPEED_CAP_MARGIN * type_max_speed_mps / max(min_lane_speed_mps, 0.1))
 
 
 def _bad_shapes(n: int, x: ArrayLike, y: ArrayLike, yaw: ArrayLike) -> ValueError:
@@ -72,6 +82,8 @@ class VehicleCommands:
         self._veh_type: dict[str, str] = {}  # vehicle id -> type id (cache)
         self._type_dims: dict[str, tuple[float, float]] = dict(type_dims)
         self.readded_count = 0  # controlled vehicles re-added after SUMO dropped them
+        self._min_lane_speed_mps: float | None = None  # of the loaded network (lazily)
+        self._read_cache = ReadCache()  # forgotten whenever a vehicle's type may change
 
     @property
     def _api(self) -> Any:
@@ -87,12 +99,13 @@ class VehicleCommands:
     def set_type_dims(self, type_id: str, length_m: float, width_m: float) -> None:
         """The size of a type the bridge (re)defined."""
         self._type_dims[type_id] = (length_m, width_m)
+        self._read_cache.forget()
 
     def forget_arrived(self, ids: Iterable[str]) -> None:
         """Drop the cached types of SUMO-driven cars that left the network."""
         for vid in ids:
-            if vid not in self._controlled:
-                self._veh_type.pop(vid, None)
+            if vid not in self._controlled and self._veh_type.pop(vid, None) is not None:
+                self._read_cache.forget()
 
     @property
     def controlled_ids(self) -> tuple[str, ...]:
@@ -125,7 +138,17 @@ class VehicleCommands:
         self._insert(veh_id, rec.route_id, rec.type_id, departSpeed="0")
         veh.setSpeedMode(veh_id, SPEED_MODE_CONTROLLED)
         veh.setLaneChangeMode(veh_id, LANE_CHANGE_MODE_CONTROLLED)
-        veh.setSpeedFactor(veh_id, CONTROLLED_SPEED_FACTOR)
+        veh.setSpeedFactor(veh_id, self._speed_factor(rec.type_id))
+
+    def _speed_factor(self, type_id: str) -> float:
+        """`controlled_speed_factor` of a type on the loaded network (its lanes read once)."""
+        api = self._api
+        if self._min_lane_speed_mps is None:
+            lanes = api.lane.getIDList()
+            self._min_lane_speed_mps = min((float(api.lane.getMaxSpeed(ln)) for ln in lanes),
+                                           default=1.0)  # fmt: skip
+        vmax = float(api.vehicletype.getMaxSpeed(type_id))
+        return controlled_speed_factor(vmax, self._min_lane_speed_mps)
 
     def _check_new_id(self, veh_id: str) -> None:
         if not isinstance(veh_id, str) or not veh_id:
@@ -148,6 +171,7 @@ class VehicleCommands:
             raise SimulationError(f"cannot add controlled vehicle {veh_id!r}: {exc}") from exc
         self._controlled[veh_id] = rec
         self._veh_type[veh_id] = type_id
+        self._read_cache.forget()
         self.move_controlled([veh_id], [x], [y], [yaw])
 
     def move_controlled(
@@ -237,6 +261,7 @@ class VehicleCommands:
         self._controlled.pop(veh_id, None)
         self._obstacles.pop(veh_id, None)
         self._veh_type.pop(veh_id, None)
+        self._read_cache.forget()
 
     def add_obstacle(
         self, obs_id: str, *, x: float, y: float, yaw: float, length_m: float, width_m: float
@@ -273,6 +298,7 @@ class VehicleCommands:
         pose = stopped_pose(api, edge, front, lane, length)
         self._obstacles[obs_id] = pose
         self._veh_type[obs_id] = type_id
+        self._read_cache.forget()
         return pose
 
     def add_traffic_vehicle(
@@ -299,6 +325,7 @@ class VehicleCommands:
         except self._errors as exc:
             raise SimulationError(f"cannot add traffic vehicle {veh_id!r}: {exc}") from exc
         self._veh_type[veh_id] = type_id
+        self._read_cache.forget()
 
     def road_position(self, x: float, y: float) -> tuple[str, float, int]:
         """(edge id, position along it [m], lane index) of the lane nearest to (x, y) [m]."""
@@ -326,6 +353,10 @@ class VehicleCommands:
         """How many vehicles are in the network now (one cheap call)."""
         return int(self._require_live().vehicle.getIDCount())
 
+    def vehicle_id_list(self) -> Sequence[str]:
+        """SUMO's id list as libsumo returns it (for `read_vehicles(ids=...)`)."""
+        return self._require_live().vehicle.getIDList()
+
     def vehicle_ids(self) -> tuple[str, ...]:
         """Ids of every vehicle in the network now."""
         return tuple(self._require_live().vehicle.getIDList())
@@ -335,12 +366,14 @@ class VehicleCommands:
         put where a car still stands: SUMO inserts it once the spot is free)."""
         return tuple(self._require_live().simulation.getPendingVehicles())
 
-    def read_vehicles(self, exclude: frozenset[str] = frozenset()) -> SumoVehicles:
+    def read_vehicles(
+        self, exclude: frozenset[str] = frozenset(), ids: Sequence[str] | None = None
+    ) -> SumoVehicles:
         """Every vehicle in the network not in `exclude` (pass the controlled ids), as
         centre poses in our convention (vehicles not yet inserted are left out); in bulk
-        (`cosim.sumo.bulk_read`)."""
+        (`cosim.sumo.bulk_read`). `ids`: `vehicle_id_list()` if just read this step."""
         return read_all(self._require_live(), exclude, self._veh_type, self._type_of,
-                        self._type_dims, self.type_dims)  # fmt: skip
+                        self._type_dims, self.type_dims, ids, self._read_cache)  # fmt: skip
 
     def _on_lane(self, veh_id: str) -> tuple[float, float, float] | None:
         """SUMO's front-bumper x, y and angle, or None while the vehicle waits to enter."""

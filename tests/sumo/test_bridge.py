@@ -12,7 +12,12 @@ import numpy as np
 import pytest
 
 from cosim.errors import NetworkError, SimulationError
-from cosim.sumo.bridge import SumoBridge, sumo_binary, validate_network
+from cosim.sumo.bridge import (
+    SumoBridge,
+    controlled_speed_factor,
+    sumo_binary,
+    validate_network,
+)
 
 LANE_W = 3.5  # [m]
 R_CURVE = 50.0  # [m] radius of the left curve e1 (centre line), centre at (300, 50)
@@ -112,6 +117,18 @@ def test_controlled_vehicle_enters_only_after_next_step(bridge: SumoBridge) -> N
     assert bridge.vehicles.vehicle_speed("av0") == pytest.approx(
         30.0
     )  # capped at the type's max speed
+
+
+def test_controlled_speed_factor_is_just_enough(bridge: SumoBridge) -> None:
+    # factor 10 (before) doubled simulationStep with 100 SUMO cars: SUMO widens every car's
+    # search by the network's largest speed factor; the cap above needs only 30 / 13.89
+    bridge.vehicles.add_controlled("av0", route_id="r", type_id="av", x=50.0, y=LANE0_Y, yaw=0.0)
+    bridge.step()
+    factor = libsumo.vehicle.getSpeedFactor("av0")
+    assert factor == pytest.approx(controlled_speed_factor(30.0, 13.89))
+    assert 30.0 / 13.89 < factor < 3.0
+    assert controlled_speed_factor(8.0, 13.89) == 1.0  # never below SUMO's own 1
+    assert controlled_speed_factor(11.11, 0.0) == pytest.approx(1.1 * 11.11 / 0.1)
 
 
 def test_traffic_brakes_behind_slow_controlled_vehicles(bridge: SumoBridge) -> None:
