@@ -81,7 +81,9 @@ class BatchedCore:
         self._ep_len = np.zeros(self.n_entries, dtype=np.int64)
 
     def _entries(self, per_vehicle: np.ndarray) -> np.ndarray:
-        """(B, V, ...) -> (B * T, ...) in entry order."""
+        """(B, V, ...) -> (B * T, ...) in entry order (one trainee: a view, no copy)."""
+        if self.n_trainees == 1:
+            return per_vehicle[:, self.slot]
         return per_vehicle[:, self.slots].reshape(self.n_entries, *per_vehicle.shape[2:])
 
     def reset(self, seed: int | None = None) -> np.ndarray:
@@ -106,15 +108,18 @@ class BatchedCore:
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[dict]]:
         """One step of every world: (obs (E, d), reward (E,), done (E,), infos), E = B * T."""
         B, T = self.n_worlds, self.n_trainees
-        what = f"actions of {B} worlds" + (f" x {T} trainees" if T > 1 else "")
-        acts = action_array(actions, (self.n_entries, 2), what)
+        acts = self._actions(actions)
         res = self.world.step(acts.reshape(B, T, 2))
         was_active = self.active
         rew = self._entries(res.reward).astype(np.float32)
-        rew[~was_active] = 0.0  # padding of trainees already out
         term = self._entries(res.done)
-        world_over = res.over | res.done[:, self.slots].all(axis=1)
-        over = np.repeat(world_over, T)
+        if T == 1:  # every entry is active: no padding
+            world_over = res.over | term
+            over = world_over
+        else:
+            rew[~was_active] = 0.0  # padding of trainees already out
+            world_over = res.over | res.done[:, self.slots].all(axis=1)
+            over = np.repeat(world_over, T)
         done = (over | term) & was_active
         self._ep_return += rew
         self._ep_len += 1
@@ -145,6 +150,18 @@ class BatchedCore:
             obs[reset] = fresh.reshape(len(reset), -1)
             self.active[reset] = True
         return obs, rew, done, infos
+
+    def _actions(self, actions: np.ndarray) -> np.ndarray:
+        """The actions as float64 (E, 2), checked (`action_array`'s error otherwise)."""
+        if (
+            type(actions) is np.ndarray
+            and actions.dtype == np.float64
+            and actions.shape == (self.n_entries, 2)
+        ):
+            return actions
+        B, T = self.n_worlds, self.n_trainees
+        what = f"actions of {B} worlds" + (f" x {T} trainees" if T > 1 else "")
+        return action_array(actions, (self.n_entries, 2), what)
 
     def close(self) -> None:
         """Close SUMO; safe to call twice."""
