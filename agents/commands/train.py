@@ -85,7 +85,7 @@ def check_can_ship(curriculum: Path | None, stages: list[str]) -> None:
     """ConfigError unless agents/models/ lies in a source checkout (never site-packages)
     and no stage would replace a shipped model that another curriculum trained."""
     from agents.policy_io import MODELS_DIR, read_manifest
-    from agents.training.curriculum import REPO_ROOT
+    from agents.training.stage_files import REPO_ROOT
     from cosim.catalog import is_source_checkout
 
     if not is_source_checkout(MODELS_DIR):

@@ -20,7 +20,6 @@ from typing import Any
 from tqdm import tqdm
 
 from agents.policy_io import PolicyWeights, load_policy
-from agents.provenance import git_commit, git_dirty, provenance, relative_path
 from agents.training.callbacks import (
     EPISODE_COLUMNS,
     CsvLog,
@@ -29,7 +28,7 @@ from agents.training.callbacks import (
     save_atomic,
 )
 from agents.training.config import CurriculumConfig, StageConfig
-from agents.training.evaluation import Evaluator, selection_set, with_policies
+from agents.training.evaluation import Evaluator, with_policies
 from agents.training.imitation import run_dagger
 from agents.training.model import (
     ScaledReward,
@@ -40,13 +39,12 @@ from agents.training.model import (
     set_log_std,
     silence_inputs,
 )
-from agents.training.stage_eval import EVAL_SEED_OFFSET, StageEvaluation
+from agents.training.stage_eval import StageEvaluation
+from agents.training.stage_files import load_state, save_state, stage_manifest, write_manifest
 from agents.training.vec_env import BatchedVecEnv
 from cosim.scenario.loader import load_scenario
 from cosim.scene.courses import in_one_process
 from cosim.world.checks import observation_layout
-
-REPO_ROOT = Path(__file__).resolve().parents[2]  # the checkout (manifests name paths from it)
 
 IMITATION_CSV = "imitation.csv"  # one row per DAgger iteration (its env steps: curves' x axis)
 IMITATION_EPISODES_CSV = "imitation_episodes.csv"  # episodes driven during imitation
@@ -66,16 +64,6 @@ IMITATION_COLUMNS = [
     "own_episodes",
     "clean_share",
 ]
-
-
-def _shown(path: Path | str) -> str:
-    """A path for the manifest: relative to the repository root when inside it, else the
-    bundled name or the bare file name (never a machine's absolute path)."""
-    p = Path(path).resolve()
-    try:
-        return p.relative_to(REPO_ROOT).as_posix()
-    except ValueError:
-        return p.name
 
 
 @dataclass
@@ -165,7 +153,7 @@ class CurriculumRunner:
         imitating = self.cfg.imitates(stage) and self._saved_start(sdir) is None
         one = in_one_process(train_cfg) if imitating else train_cfg
         env = BatchedVecEnv(one, self.cfg.n_worlds, stage.learners, seed=seed)
-        state = self._load_state(sdir)
+        state = load_state(sdir)
         ppo = self.cfg.ppo_for(stage)
         outcome = StageOutcome(True)
         try:
@@ -195,7 +183,7 @@ class CurriculumRunner:
         finally:
             env.close()
             state["wall_s_before"] = state.get("wall_s_before", 0.0) + time.perf_counter() - t0
-            self._save_state(sdir, state)
+            save_state(sdir, state)
         if outcome.interrupted:
             return outcome
         self._write_manifest(stage, sdir, partners, state, model)
@@ -262,7 +250,7 @@ class CurriculumRunner:
                 )
                 return None
         save_atomic(model, imitation_zip)
-        self._save_state(sdir, state)
+        save_state(sdir, state)
         dagger_file.unlink(missing_ok=True)  # imitation.zip now holds its result
         return model
 
@@ -277,7 +265,7 @@ class CurriculumRunner:
     ) -> StageOutcome:
         evaluate = StageEvaluation(
             self.cfg, stage, model, sdir, partners, evaluator, state,
-            self._save_state, self.should_stop, self.log,
+            save_state, self.should_stop, self.log,
         )  # fmt: skip
         promoted = bool(state.get("promoted"))  # a stop in the confirmation round: no more PPO
         if "best" not in state and model.num_timesteps == 0:
@@ -331,7 +319,7 @@ class CurriculumRunner:
         state["promoted"] = promoted
         kept = sdir / "best.npz"
         if stage.confirm_top > 0:
-            self._save_state(sdir, state)
+            save_state(sdir, state)
             confirmed = evaluate.confirm()
             if confirmed is None:
                 save_atomic(model, sdir / "checkpoint.zip")
@@ -341,17 +329,6 @@ class CurriculumRunner:
         return StageOutcome(False)
 
     # -- state and manifests ---------------------------------------------------------------
-    @staticmethod
-    def _load_state(sdir: Path) -> dict[str, Any]:
-        p = sdir / "state.json"
-        return json.loads(p.read_text()) if p.exists() else {}
-
-    @staticmethod
-    def _save_state(sdir: Path, state: dict[str, Any]) -> None:
-        tmp = sdir / ".state.json.tmp"
-        tmp.write_text(json.dumps(state, indent=2))
-        tmp.replace(sdir / "state.json")
-
     def _write_manifest(
         self,
         stage: StageConfig,
@@ -360,49 +337,8 @@ class CurriculumRunner:
         state: dict[str, Any],
         model: Any,
     ) -> None:
-        imitation = state.get("imitation", {})
-        ppo = self.cfg.ppo_for(stage)
-        manifest = {
-            "complete": True,
-            "name": stage.name,
-            "curriculum": _shown(self.cfg.file),
-            "scenario": _shown(stage.scenario),
-            "eval_scenario": _shown(stage.eval_scenario),
-            "trainee": stage.trainee,
-            "trainees": list(stage.learners),  # every one's samples trained the policy
-            "partners": {k: relative_path(v, sdir) for k, v in partners.items()},
-            "start_from": self._start_stage(stage),  # whose weights the stage began with
-            "start_log_std": stage.start_log_std,  # None: the starting weights' own
-            "selection_min_own_lane_share": stage.min_own_lane_share,
-            "seed": self.cfg.seed,
-            "steps": {
-                "imitation": int(imitation.get("env_steps", 0)),
-                "ppo": int(state.get("ppo_steps", 0)),
-                "total": int(imitation.get("env_steps", 0)) + int(state.get("ppo_steps", 0)),
-            },
-            "mode": self.cfg.mode,
-            "selection": {  # what picked these weights (never the test layouts)
-                "scenario": _shown(stage.eval_scenario),
-                "layouts": selection_set(load_scenario(stage.eval_scenario)),
-                "races": stage.eval_laps,
-                "seed": EVAL_SEED_OFFSET + self.cfg.seed,
-                "confirm_top": stage.confirm_top,  # 0: the best periodic evaluation kept
-            },
-            "promoted": bool(state.get("promoted", False)),
-            "wall_time_s": round(float(state.get("wall_s_before", 0.0)), 1),
-            "commit": git_commit(),
-            "commit_dirty": git_dirty(),
-            "provenance": provenance(stage.scenario),
-            "evaluation": state.get("kept", state.get("best")),  # the kept weights' own
-            "confirmation": state.get("confirmation"),  # None without confirm_top
-            # the same evaluation before any PPO update: imitation only (pure PPO: the start)
-            "start_evaluation": state.get("start_evaluation"),
-            "imitation": imitation,
-            "ppo": {k: getattr(ppo, k) for k in ppo.__dataclass_fields__},  # this stage's
-        }
-        tmp = sdir / ".manifest.json.tmp"
-        tmp.write_text(json.dumps(manifest, indent=2, default=str) + "\n")
-        tmp.replace(sdir / "manifest.json")
+        manifest = stage_manifest(self.cfg, stage, sdir, partners, state, self._start_stage(stage))
+        write_manifest(sdir, manifest)
         self.log(
             f"{stage.name}: done in {manifest['wall_time_s']} s, "
             f"{manifest['steps']['total']} steps, kept weights' evaluation {manifest['evaluation']}"
