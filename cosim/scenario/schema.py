@@ -234,6 +234,13 @@ class RewardConfig:
     box_in_path_horizon_m: float = spec(
         30.0, doc="box_in_path: how far ahead a box counts", unit="m", gt=0, le=200
     )
+    box_in_path_zero_at_end: bool = spec(
+        False,
+        doc="box_in_path_potential: the potential is 0 when the car's run ends (a crash or "
+        "the finish; Ng et al.'s terminal condition), so a crash with a box ahead costs only "
+        "the crash; false: the last exposure stays charged (a box crash costs more than a "
+        "border crash)",
+    )
 
 
 @dataclass(frozen=True)

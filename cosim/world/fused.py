@@ -180,7 +180,7 @@ class FusedStep:
             st, len(w.geometry._all[0]), crash, terms, reward
         )
         raise_collision_error(err, index)
-        w._box_in_path.apply(self.racing, terms, reward)
+        w._box_in_path.apply(self.racing, terms, reward, crash, w._buf.finished)
         finished_now = w._buf.finished.copy()
         if any_finished:
             w._mark_finished(finished_now)

@@ -150,7 +150,7 @@ class ReferenceStep:
             constants,
             scoring.ScoreOut(b.scratch, b.own, b.other, b.finished, terms, reward),
         )
-        wb._box_in_path.apply(racing, terms, reward)
+        wb._box_in_path.apply(racing, terms, reward, crash, b.finished)
         finished_now = b.finished.copy()
         if any_finished:
             wb._mark_finished(finished_now)

@@ -173,3 +173,15 @@ def test_training_draws_per_world_and_episode(tmp_path) -> None:
     steps agree."""
     cfg = load_scenario(write_scenario(tmp_path, STAGE4, DRAWS))
     _same(cfg, 3, ("blue",), steps=300)
+
+
+def test_box_in_path_zero_at_end_agrees(tmp_path) -> None:
+    """The potential set to 0 where a run ends (crash or finish): fused and reference
+    steps agree with it too."""
+    draws = DRAWS.replace(
+        "box_in_path_potential = -20.0\n",
+        "box_in_path_potential = -20.0\nbox_in_path_zero_at_end = true\n",
+    )
+    cfg = load_scenario(write_scenario(tmp_path, STAGE4, draws))
+    assert cfg.rewards.box_in_path_zero_at_end
+    _same(cfg, 3, ("blue",), steps=300)

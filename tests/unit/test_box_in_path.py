@@ -13,6 +13,7 @@ from cosim.world.shaping import LATERAL_MARGIN_M, box_in_path_step
 COL = TERM_INDEX["box_in_path"]
 HALF_LEN, HALF_WID = 2.0, 0.9  # the car
 BOX = (100.0, -1.75, 1.0, 1.0)  # s, d, half length, half width [m]
+NO_END = np.zeros(0, dtype=np.bool_)  # box_in_path_zero_at_end off
 
 
 def _term(s_m: float, d_m: float, racing: bool = True, boxes=(BOX,), horizon_m=30.0) -> float:
@@ -24,7 +25,7 @@ def _term(s_m: float, d_m: float, racing: bool = True, boxes=(BOX,), horizon_m=3
     box_in_path_step(
         1, np.array([s_m]), np.array([d_m]), np.array([racing]), np.array([5]),
         np.array([HALF_LEN]), np.array([HALF_WID]), table, np.array([len(boxes)]),
-        horizon_m, -0.5, 0.0, np.full(1, np.nan), COL, terms, sums, reward,
+        horizon_m, -0.5, 0.0, np.full(1, np.nan), COL, terms, sums, reward, NO_END,
     )  # fmt: skip
     assert sums[0, COL] == terms[0, COL] and reward[0] == pytest.approx(1.0 + terms[0, COL])
     return float(terms[0, COL])
@@ -73,7 +74,7 @@ def test_the_potential_form_pays_each_change_and_sums_to_last_minus_first() -> N
         box_in_path_step(
             1, np.array([s_m]), np.array([d_m]), np.array([k != 6]), np.array([k + 1]),
             np.array([HALF_LEN]), np.array([HALF_WID]), table, np.array([1]), 30.0, 0.0,
-            weight, previous, COL, terms, sums, np.zeros(1),
+            weight, previous, COL, terms, sums, np.zeros(1), NO_END,
         )  # fmt: skip
         paid.append(float(terms[0, COL]))
         seen.append(float(previous[0]))
@@ -81,3 +82,36 @@ def test_the_potential_form_pays_each_change_and_sums_to_last_minus_first() -> N
     assert np.isnan(seen[6]) and all(paid[k] > 0.0 for k in (8, 9, 10, 11))  # dodging pays
     assert sum(paid[:6]) == pytest.approx(weight * (seen[5] - seen[0]))
     assert sum(paid[7:]) == pytest.approx(weight * (seen[-1] - seen[7]))
+
+
+def _approach(weight: float, ended_at_contact: bool | None) -> tuple[list[float], float]:
+    """A car driving straight into the box: the potential term of each step and the last
+    exposure; `ended_at_contact`: the run ends at the last step (None: the option off)."""
+    table = np.array([BOX], dtype=float).reshape(1, 1, 4)
+    previous, sums, paid = np.full(1, np.nan), np.zeros((1, len(TERMS))), []
+    contact_s = BOX[0] - BOX[2] - HALF_LEN
+    steps = [contact_s - 25.0 + 5.0 * k for k in range(6)]  # the last one at contact
+    for k, s_m in enumerate(steps):
+        terms = np.zeros((1, len(TERMS)))
+        last = k == len(steps) - 1
+        ended = NO_END if ended_at_contact is None else np.array([last and ended_at_contact])
+        box_in_path_step(
+            1, np.array([s_m]), np.array([BOX[1]]), np.array([True]), np.array([k + 1]),
+            np.array([HALF_LEN]), np.array([HALF_WID]), table, np.array([1]), 30.0, 0.0,
+            weight, previous, COL, terms, sums, np.zeros(1), ended,
+        )  # fmt: skip
+        paid.append(float(terms[0, COL]))
+    return paid, float(previous[0])
+
+
+def test_zero_at_end_refunds_the_exposure_of_a_run_that_ends_in_front_of_a_box() -> None:
+    """Ng et al.'s terminal condition: with the potential 0 where the run ends, a crash
+    into the box costs no shaping at all (only the crash), as a border crash; without
+    it the box crash also pays weight x its last exposure (here the full weight)."""
+    weight = -20.0
+    kept, last = _approach(weight, None)
+    assert last == pytest.approx(1.0) and sum(kept) == pytest.approx(weight * (1.0 - 1 / 6))
+    zeroed, last_zeroed = _approach(weight, True)
+    assert zeroed[:-1] == kept[:-1] and last_zeroed == 0.0
+    assert sum(zeroed) == pytest.approx(0.0 - weight * (1.0 / 6))  # first exposure only
+    assert _approach(weight, False) == (kept, last)  # not ended: the same as off
