@@ -13,9 +13,13 @@ costs nothing. Two forms, either or both: `box_in_path_per_s` charges the exposu
 second; `box_in_path_potential` pays the change of exposure from one step to the next
 (potential-based shaping, Ng et al. 1999: its sum over an episode is the weight times the
 last exposure minus the first, so it rewards each step of a dodge at once without making
-standing still or slowing down near a box pay). The term is added after the scoring
-pass, by both world steps alike, and only when a weight is non-zero (scenarios without it
-give the same numbers as before).
+standing still or slowing down near a box pay). That sum is not policy-neutral when a
+run ends in front of a box: the last exposure stays charged, so a box crash costs up to
+the weight more than a border crash; `box_in_path_zero_at_end` sets the potential to 0
+where a run ends (a crash or the finish), Ng et al.'s condition for a terminal state, and
+then a dodge still pays step by step but failing costs only the crash. The term is
+added after the scoring pass, by both world steps alike, and only when a weight is
+non-zero (scenarios without it give the same numbers as before).
 """
 
 from __future__ import annotations
