@@ -466,3 +466,27 @@ def test_constructor_checks() -> None:
         SumoBridge("x.net.xml", seed=1, step_length_s=0.0)
     with pytest.raises(SimulationError, match="start"):
         SumoBridge("x.net.xml", seed=1).step()
+
+
+def test_bulk_read_reuses_sizes_only_while_nothing_changed(bridge: SumoBridge) -> None:
+    """The read keeps the last step's ids, types and sizes while SUMO's id list is the
+    same; a type redefined in place, or a car gone and another of that id back with another
+    type, is read afresh."""
+    bridge.add_vehicle_type("long", length_m=7.0, width_m=2.2, max_speed_mps=13.0)
+    veh = bridge.vehicles
+    veh.add_traffic_vehicle("t", route_id="r", type_id="car", depart_pos_m=10.0, depart_speed=5.0)
+    bridge.step()
+    first, again = veh.read_vehicles(), veh.read_vehicles()
+    assert first.ids == again.ids == ("t",) and again.length_m[0] == CAR_LEN
+    assert again.x[0] == first.x[0]  # same step: the same pose (nothing cached but sizes)
+    bridge.step()
+    moved = veh.read_vehicles()
+    assert moved.x[0] > first.x[0] and moved.length_m[0] == CAR_LEN
+    bridge.add_vehicle_type("car", length_m=5.0, width_m=1.8, max_speed_mps=13.0)
+    assert veh.read_vehicles().length_m[0] == 5.0  # the type's new size
+    veh.remove("t")
+    veh.add_traffic_vehicle("t", route_id="r", type_id="long", depart_pos_m=30.0, depart_speed=5.0)
+    bridge.step()
+    back = veh.read_vehicles()
+    assert back.ids == ("t",) and back.type_ids == ("long",)
+    assert (back.length_m[0], back.width_m[0]) == (7.0, 2.2)
