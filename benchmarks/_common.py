@@ -395,6 +395,7 @@ def add_lap_avs(api: Any, route_id: str) -> None:
         LANE_CHANGE_MODE_CONTROLLED,
         SPEED_MODE_CONTROLLED,
         controlled_speed_factor,
+        slowest_lane_mps,
     )
     from cosim.vehicle.params import vehicle_params
 
@@ -403,8 +404,7 @@ def add_lap_avs(api: Any, route_id: str) -> None:
     api.vehicletype.setLength("av", p.length_m)
     api.vehicletype.setWidth("av", p.width_m)
     api.vehicletype.setMaxSpeed("av", p.top_speed_mps)
-    slowest = min(api.lane.getMaxSpeed(ln) for ln in api.lane.getIDList())
-    factor = controlled_speed_factor(p.top_speed_mps, slowest)
+    factor = controlled_speed_factor(p.top_speed_mps, slowest_lane_mps(api))
     for vid in LAP_AV_IDS:
         api.vehicle.add(vid, route_id, typeID="av", depart="now", departSpeed="0")
         api.vehicle.setSpeedMode(vid, SPEED_MODE_CONTROLLED)

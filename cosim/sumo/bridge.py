@@ -40,6 +40,7 @@ from cosim.sumo.vehicles import (
     SPEED_MODE_CONTROLLED,
     VehicleCommands,
     controlled_speed_factor,
+    slowest_lane_mps,
 )
 
 __all__ = [
@@ -51,6 +52,7 @@ __all__ = [
     "SumoBridge",
     "SumoVehicles",
     "controlled_speed_factor",
+    "slowest_lane_mps",
     "sumo_binary",
     "validate_network",
 ]

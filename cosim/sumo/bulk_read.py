@@ -65,7 +65,7 @@ def read_all(
     hit = cache is not None and cache.matches(ids, exclude)
     if hit:
         assert cache is not None
-        kept: Sequence[str] = cache.kept
+        kept: tuple[str, ...] = cache.kept
     else:
         kept = tuple(filterfalse(exclude.__contains__, ids)) if exclude else tuple(ids)
     n = len(kept)
@@ -83,7 +83,7 @@ def read_all(
         else:
             types, lw = _types_and_sizes(kept, type_cache, type_of, type_dims, dims_of)
             if cache is not None:
-                cache.ids, cache.exclude, cache.kept = ids, exclude, tuple(kept)
+                cache.ids, cache.exclude, cache.kept = ids, exclude, kept
                 cache.types, cache.lw = types, lw
     else:
         keep = np.flatnonzero(on_net)
@@ -94,7 +94,7 @@ def read_all(
         types, lw = _types_and_sizes(kept, type_cache, type_of, type_dims, dims_of)
     cx, cy, yaw, length_m, width_m = sumo_poses_to_centres(xy, angle, lw)
     return SumoVehicles(
-        ids=tuple(kept), x=cx, y=cy, yaw=yaw, speed_mps=speed, length_m=length_m,
+        ids=kept, x=cx, y=cy, yaw=yaw, speed_mps=speed, length_m=length_m,
         width_m=width_m, type_ids=types,
     )  # fmt: skip
 

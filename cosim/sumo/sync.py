@@ -304,7 +304,7 @@ class SumoSync:
         Also checks, cheaply, that SUMO still holds our obstacles: fewer vehicles than ours
         in the count SUMO returns, or every `_CHECK_EVERY` steps, a full look."""
         assert self.bridge is not None
-        ids = self.bridge.vehicles.vehicle_id_list()
+        ids = self.bridge.vehicles.vehicle_ids()
         count = len(ids)
         self._steps += 1
         if count < len(self._exclude) or (

@@ -56,6 +56,11 @@ def controlled_speed_factor(type_max_speed_mps: float, min_lane_speed_mps: float
     return max(1.0, SPEED_CAP_MARGIN * type_max_speed_mps / max(min_lane_speed_mps, 0.1))
 
 
+def slowest_lane_mps(api: Any) -> float:
+    """The lowest lane speed limit [m/s] of the loaded network (1 if it has no lanes)."""
+    return min((float(api.lane.getMaxSpeed(ln)) for ln in api.lane.getIDList()), default=1.0)
+
+
 def _bad_shapes(n: int, x: ArrayLike, y: ArrayLike, yaw: ArrayLike) -> ValueError:
     return ValueError(
         f"move_controlled: x, y, yaw need shape ({n},), got "
@@ -144,9 +149,7 @@ class VehicleCommands:
         """`controlled_speed_factor` of a type on the loaded network (its lanes read once)."""
         api = self._api
         if self._min_lane_speed_mps is None:
-            lanes = api.lane.getIDList()
-            self._min_lane_speed_mps = min((float(api.lane.getMaxSpeed(ln)) for ln in lanes),
-                                           default=1.0)  # fmt: skip
+            self._min_lane_speed_mps = slowest_lane_mps(api)
         vmax = float(api.vehicletype.getMaxSpeed(type_id))
         return controlled_speed_factor(vmax, self._min_lane_speed_mps)
 
@@ -349,14 +352,6 @@ class VehicleCommands:
             tid = self._veh_type[veh_id] = self._api.vehicle.getTypeID(veh_id)
         return tid
 
-    def vehicle_count(self) -> int:
-        """How many vehicles are in the network now (one cheap call)."""
-        return int(self._require_live().vehicle.getIDCount())
-
-    def vehicle_id_list(self) -> Sequence[str]:
-        """SUMO's id list as libsumo returns it (for `read_vehicles(ids=...)`)."""
-        return self._require_live().vehicle.getIDList()
-
     def vehicle_ids(self) -> tuple[str, ...]:
         """Ids of every vehicle in the network now."""
         return tuple(self._require_live().vehicle.getIDList())
@@ -371,7 +366,7 @@ class VehicleCommands:
     ) -> SumoVehicles:
         """Every vehicle in the network not in `exclude` (pass the controlled ids), as
         centre poses in our convention (vehicles not yet inserted are left out); in bulk
-        (`cosim.sumo.bulk_read`). `ids`: `vehicle_id_list()` if just read this step."""
+        (`cosim.sumo.bulk_read`). `ids`: `vehicle_ids()` if just read this step."""
         return read_all(self._require_live(), exclude, self._veh_type, self._type_of,
                         self._type_dims, self.type_dims, ids, self._read_cache)  # fmt: skip
 
