@@ -37,7 +37,6 @@ if TYPE_CHECKING:
 
 LATERAL_MARGIN_M = 0.3  # clearance counted as still in the path
 _COLUMN = TERM_INDEX["box_in_path"]
-_NO_END = np.zeros(0, dtype=np.bool_)
 
 
 @numba.njit(cache=True)
@@ -91,24 +90,25 @@ def box_in_path_step(
     terms: np.ndarray,
     term_sums: np.ndarray,
     reward: np.ndarray,
-    ended: np.ndarray,
+    zero_at_end: bool,
+    crash: np.ndarray,
+    finished: np.ndarray,
 ) -> None:
     """Write the term of every vehicle and add it to its reward: `weight_dt` * exposure
     plus `weight_potential` * (exposure - last step's exposure).
 
     `previous` (N,) holds last step's exposure, NaN where there is none (not racing then,
     or the world's first step: `steps` == 1); vehicle i belongs to world i // `n_vehicles`.
-    `ended` (N,) bool: the car's run ended this step (crash or finish) and the potential
-    is 0 there (an empty array: the exposure of the last step counts as any other).
+    `zero_at_end`: the potential is 0 where a run ends this step, i.e. for a car with a
+    `crash` code (N,) or `finished` (N,) now (false: that step's exposure counts as any).
     """
-    zero_at_end = ended.shape[0] > 0
     for i in range(s_m.shape[0]):
         value = 0.0
         if racing[i]:
             w = i // n_vehicles
             e = exposure(i, w, s_m, d_m, half_length_m, half_width_m, boxes, box_count, horizon_m)
             value = weight_dt * e
-            if zero_at_end and ended[i]:
+            if zero_at_end and (crash[i] != CRASH_NONE or finished[i]):
                 e = 0.0  # the terminal state's potential (Ng et al. 1999)
             if steps[w] > 1 and not math.isnan(previous[i]):
                 value += weight_potential * (e - previous[i])
@@ -132,7 +132,6 @@ class BoxInPath:
         self._previous = np.full(world.N, np.nan)
         self.horizon_m = float(cfg.box_in_path_horizon_m)
         self.zero_at_end = bool(cfg.box_in_path_zero_at_end)
-        self._ended = np.zeros(world.N, dtype=np.bool_)
         self._seen: list[object] = [None] * world.B
         self._boxes = np.zeros((world.B, 0, 4))
         self._count = np.zeros(world.B, dtype=np.int64)
@@ -171,14 +170,9 @@ class BoxInPath:
         w, veh = self.world, self.world.vehicles
         if self._half is None:
             self._half = (0.5 * w.geometry._length, 0.5 * w.geometry._width)
-        ended = _NO_END
-        if self.zero_at_end:
-            ended = self._ended
-            np.not_equal(crash, CRASH_NONE, out=ended)
-            ended |= finished
         box_in_path_step(
             w.V, veh.s, veh.d, racing, w.steps, self._half[0], self._half[1], self._table(),
             self._count, self.horizon_m, self.weight_dt, self.weight_potential, self._previous,
             _COLUMN,
-            terms, veh.term_sums, reward, ended,
+            terms, veh.term_sums, reward, self.zero_at_end, crash, finished,
         )  # fmt: skip

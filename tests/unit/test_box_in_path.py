@@ -7,13 +7,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cosim.rewards import TERM_INDEX, TERMS
+from cosim.rewards import CRASH_NONE, CRASH_OBSTACLE, TERM_INDEX, TERMS
 from cosim.world.shaping import LATERAL_MARGIN_M, box_in_path_step
 
 COL = TERM_INDEX["box_in_path"]
 HALF_LEN, HALF_WID = 2.0, 0.9  # the car
 BOX = (100.0, -1.75, 1.0, 1.0)  # s, d, half length, half width [m]
-NO_END = np.zeros(0, dtype=np.bool_)  # box_in_path_zero_at_end off
+NO_END = (False, np.array([CRASH_NONE]), np.zeros(1, dtype=np.bool_))  # zero_at_end off
 
 
 def _term(s_m: float, d_m: float, racing: bool = True, boxes=(BOX,), horizon_m=30.0) -> float:
@@ -25,7 +25,7 @@ def _term(s_m: float, d_m: float, racing: bool = True, boxes=(BOX,), horizon_m=3
     box_in_path_step(
         1, np.array([s_m]), np.array([d_m]), np.array([racing]), np.array([5]),
         np.array([HALF_LEN]), np.array([HALF_WID]), table, np.array([len(boxes)]),
-        horizon_m, -0.5, 0.0, np.full(1, np.nan), COL, terms, sums, reward, NO_END,
+        horizon_m, -0.5, 0.0, np.full(1, np.nan), COL, terms, sums, reward, *NO_END,
     )  # fmt: skip
     assert sums[0, COL] == terms[0, COL] and reward[0] == pytest.approx(1.0 + terms[0, COL])
     return float(terms[0, COL])
@@ -74,7 +74,7 @@ def test_the_potential_form_pays_each_change_and_sums_to_last_minus_first() -> N
         box_in_path_step(
             1, np.array([s_m]), np.array([d_m]), np.array([k != 6]), np.array([k + 1]),
             np.array([HALF_LEN]), np.array([HALF_WID]), table, np.array([1]), 30.0, 0.0,
-            weight, previous, COL, terms, sums, np.zeros(1), NO_END,
+            weight, previous, COL, terms, sums, np.zeros(1), *NO_END,
         )  # fmt: skip
         paid.append(float(terms[0, COL]))
         seen.append(float(previous[0]))
@@ -94,11 +94,12 @@ def _approach(weight: float, ended_at_contact: bool | None) -> tuple[list[float]
     for k, s_m in enumerate(steps):
         terms = np.zeros((1, len(TERMS)))
         last = k == len(steps) - 1
-        ended = NO_END if ended_at_contact is None else np.array([last and ended_at_contact])
+        crashed = CRASH_OBSTACLE if last and ended_at_contact else CRASH_NONE
+        end = (ended_at_contact is not None, np.array([crashed]), np.zeros(1, dtype=np.bool_))
         box_in_path_step(
             1, np.array([s_m]), np.array([BOX[1]]), np.array([True]), np.array([k + 1]),
             np.array([HALF_LEN]), np.array([HALF_WID]), table, np.array([1]), 30.0, 0.0,
-            weight, previous, COL, terms, sums, np.zeros(1), ended,
+            weight, previous, COL, terms, sums, np.zeros(1), *end,
         )  # fmt: skip
         paid.append(float(terms[0, COL]))
     return paid, float(previous[0])
